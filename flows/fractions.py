@@ -5,6 +5,11 @@ import numpy as np
 import shapely
 
 
+#: The last call's inputs and result: a run clips its initial shape twice (the tracker's
+#: initialisation and the run's exact reference at t = 0), each 30-100 ms at 128^2.
+_last: tuple = (None, None)
+
+
 def cell_fractions(polygon, grid) -> np.ndarray:
     """Fraction of each grid cell covered by ``polygon``.
 
@@ -22,6 +27,16 @@ def cell_fractions(polygon, grid) -> np.ndarray:
         crosses are clipped (shapely/GEOS, exact up to round-off).
         The cost grows with the boundary's length in cells, not with the grid.
     """
+    global _last
+    key = (shapely.to_wkb(polygon), np.asarray(grid.x_faces).tobytes(), np.asarray(grid.y_faces).tobytes())
+    if _last[0] == key:
+        return _last[1].copy()
+    out = _cell_fractions(polygon, grid)
+    _last = (key, out.copy())
+    return out
+
+
+def _cell_fractions(polygon, grid) -> np.ndarray:
     if not polygon.is_valid:
         polygon = shapely.make_valid(polygon)
     out = np.zeros(grid.shape)
@@ -63,6 +78,8 @@ def cell_fractions(polygon, grid) -> np.ndarray:
     if len(rows):
         piece_of = np.empty(ny_, dtype=object)
         _row_pieces(polygon, xf[i0], xf[i1], yf[j0:j1 + 1], 0, ny_, piece_of)
+        if not shapely.is_valid(piece_of).all():
+            _row_pieces(polygon, xf[i0], xf[i1], yf[j0:j1 + 1], 0, ny_, piece_of, _overlay_clip)
         boxes = shapely.box(xf[i0 + cols], yf[j0 + rows], xf[i0 + cols + 1], yf[j0 + rows + 1])
         # A candidate wholly inside (or outside) is exactly 1 (or 0), as before; only the
         # cells the boundary really crosses are clipped.
@@ -76,14 +93,24 @@ def cell_fractions(polygon, grid) -> np.ndarray:
     return out
 
 
-def _row_pieces(geom, x0, x1, yf, lo, hi, out):
+def _row_pieces(geom, x0, x1, yf, lo, hi, out, clip=shapely.clip_by_rect):
     """``out[j] = geom`` clipped to row ``j`` of ``yf`` for ``lo <= j < hi``, by halving: each level
-    of the recursion clips every vertex once, so the cost is (vertices) x log2(rows), not their product."""
+    of the recursion clips every vertex once, so the cost is (vertices) x log2(rows), not their product.
+
+    ``clip`` is GEOS's rectangle clipping (``clip_by_rect``: one pass over the vertices, 2-20x
+    faster than the general overlay on the 50 000-vertex disks); the caller checks the pieces'
+    validity, which that clipping does not promise, and falls back to :func:`_overlay_clip`.
+    """
     if hi - lo == 1 or geom.is_empty:
         out[lo:hi] = geom
         return
     mid = (lo + hi) // 2
-    below = shapely.intersection(geom, shapely.box(x0, yf[lo], x1, yf[mid]))
-    above = shapely.intersection(geom, shapely.box(x0, yf[mid], x1, yf[hi]))
-    _row_pieces(below, x0, x1, yf, lo, mid, out)
-    _row_pieces(above, x0, x1, yf, mid, hi, out)
+    below = clip(geom, x0, yf[lo], x1, yf[mid])
+    above = clip(geom, x0, yf[mid], x1, yf[hi])
+    _row_pieces(below, x0, x1, yf, lo, mid, out, clip)
+    _row_pieces(above, x0, x1, yf, mid, hi, out, clip)
+
+
+def _overlay_clip(geom, x0, y0, x1, y1):
+    """The general (robust) overlay: ``geom`` intersected with the box."""
+    return shapely.intersection(geom, shapely.box(x0, y0, x1, y1))
