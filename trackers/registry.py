@@ -22,6 +22,7 @@ ENTRY_POINT_GROUP = "trackbench.trackers"
 
 _REGISTRY: dict[str, type[Tracker]] = {}
 _discovered = False
+_loaded: set = set()  # (name, value) of the entry points already loaded
 
 
 class TrackerWarning(UserWarning):
@@ -55,14 +56,19 @@ def register(cls: type[Tracker] | None = None, *, name: str | None = None) -> An
     return deco(cls) if cls is not None else deco
 
 
-def _discover() -> None:
-    global _discovered
-    if _discovered:
-        return
-    _discovered = True
+def _entry_points(name: str | None = None) -> list:
     from importlib.metadata import entry_points
 
-    for ep in sorted(entry_points(group=ENTRY_POINT_GROUP), key=lambda e: e.name):
+    eps = sorted(entry_points(group=ENTRY_POINT_GROUP), key=lambda e: e.name)
+    return [ep for ep in eps if name is None or ep.name == name]
+
+
+def _load(eps) -> None:
+    for ep in eps:
+        key = (ep.name, ep.value)
+        if key in _loaded:
+            continue
+        _loaded.add(key)
         try:
             klass = ep.load()
         except Exception as exc:  # a broken plugin must not take the suite down
@@ -78,6 +84,14 @@ def _discover() -> None:
             warnings.warn(f"tracker plugin {ep.name!r} is not usable: {exc}", TrackerWarning)
 
 
+def _discover() -> None:
+    global _discovered
+    if _discovered:
+        return
+    _discovered = True
+    _load(_entry_points())
+
+
 def refresh() -> dict[str, type[Tracker]]:
     """Forget every registration and discover the entry points again.
 
@@ -86,6 +100,7 @@ def refresh() -> dict[str, type[Tracker]]:
     """
     global _discovered
     _REGISTRY.clear()
+    _loaded.clear()
     _discovered = False
     return available()
 
@@ -102,7 +117,15 @@ def tracker_names() -> list[str]:
 
 
 def get_tracker(name: str) -> type[Tracker]:
-    """Look a tracker up by name, with a "did you mean" hint."""
+    """Look a tracker up by name, with a "did you mean" hint.
+
+    Only the entry points of that name are loaded (importing every tracker's module
+    costs a command that needs one about 0.1 s); an unknown name discovers them all.
+    """
+    if not _discovered and name not in _REGISTRY:
+        _load(_entry_points(name))
+    if name in _REGISTRY:
+        return _REGISTRY[name]
     reg = available()
     try:
         return reg[name]
