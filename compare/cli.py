@@ -172,9 +172,10 @@ def print_summary(ds, file=None):
     print(f"{a['tracker']} on {a['case']}: n = {a['n']}, dt = {a['dt']:.4g}, CFL = {a['courant']:.3g}, "
           f"{a['steps']} steps", file=file)
     print(f"{'time':>8s} {'l1_error':>11s} {'l1_error_abs':>13s} {'volume_error':>13s}", file=file)
+    # ds[name]: an xarray.Dataset's variable or a RunRecord's array; both index the same way.
     for k in range(ds.sizes["time"]):
-        print(f"{float(ds.time[k]):8.4g} {float(ds.l1_error[k]):11.4e} {float(ds.l1_error_abs[k]):13.4e} "
-              f"{float(ds.volume_error[k]):13.4e}", file=file)
+        print(f"{float(ds['time'][k]):8.4g} {float(ds['l1_error'][k]):11.4e} {float(ds['l1_error_abs'][k]):13.4e} "
+              f"{float(ds['volume_error'][k]):13.4e}", file=file)
     print(f"runtime {a['runtime_s']:.3f} s ({a['cell_steps_per_s'] / 1e6:.1f} M cell-steps/s), "
           f"compile/warm-up {a['compile_s']:.3f} s", file=file)
 
@@ -184,7 +185,7 @@ def cmd_run(args):
     from trackbench.trackers import get_tracker
     from .budget import ANNOUNCE_CELL_STEPS
     from .io import check_output, write_netcdf
-    from .run import NonFiniteState, plan, run_case
+    from .run import NonFiniteState, plan, run_record
 
     try:
         cls = get_tracker(args.tracker)
@@ -208,7 +209,7 @@ def cmd_run(args):
     if p["steps"] * grid.nx * grid.ny > ANNOUNCE_CELL_STEPS:
         print(f"trackbench: planned {p['steps']} time steps on {grid.nx} x {grid.ny} cells", file=sys.stderr)
     try:
-        ds = run_case(cls, case, n=n, dt=args.dt, cfl=args.cfl, progress=sys.stderr.isatty(),
+        ds = run_record(cls, case, n=n, dt=args.dt, cfl=args.cfl, progress=sys.stderr.isatty(),
                       max_steps=args.max_steps, params=params)
     except NonFiniteState as exc:
         if exc.dataset is not None:
@@ -241,7 +242,12 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def build_parser():
+#: Subcommands defined here; the others come from the modules in ``_PLUGINS``.
+_CORE = ("list", "run")
+
+
+def build_parser(plugins=True):
+    """The argument parser; ``plugins=False`` leaves out the subcommands of ``_PLUGINS`` (and their imports)."""
     parser = OneLineParser(prog="trackbench", description="Compare interface-tracking methods "
                                      "(after Li et al. 2011, J. Hydrodynamics 23(4):447-456).")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -266,7 +272,7 @@ def build_parser():
                    help="allow up to this many time steps (default: refuse a run over 1e12 cell-steps, about an hour)")
     p.set_defaults(func=cmd_run)
 
-    for mod in _PLUGINS:
+    for mod in _PLUGINS if plugins else ():
         try:
             module = importlib.import_module(mod)
         except ModuleNotFoundError as exc:
@@ -279,7 +285,11 @@ def build_parser():
 
 
 def main(argv=None):
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # `run` and `list` need none of the other subcommands' modules (0.1 s of imports): a small run
+    # should not pay for the sweep, the figures or the SPH solver.
+    command = next((a for a in argv if not a.startswith("-")), None)
+    parser = build_parser(plugins=command not in _CORE)
     args = parser.parse_args(argv)
     from trackbench.trackers.base import UnstableTimeStep
 
@@ -289,6 +299,9 @@ def main(argv=None):
         msg = exc.args[0] if exc.args else str(exc)
         print(f"trackbench: error: {msg}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # `trackbench list | head`: the reader has gone; nothing to report
+        sys.stdout = open(os.devnull, "w")
+        return 0
     except OSError as exc:  # a folder that cannot be made or written, a file that cannot be read
         print(f"trackbench: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
         return 2

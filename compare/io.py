@@ -122,7 +122,15 @@ def write_atomically(path, write, announce=True) -> str:
 
 
 def write_netcdf(ds: xr.Dataset, path, announce=True) -> str:
-    """Write ``ds`` to ``path`` atomically (see :func:`write_atomically`)."""
+    """Write ``ds`` to ``path`` atomically (see :func:`write_atomically`).
+
+    ``ds`` is an :class:`xarray.Dataset`, or a :class:`~trackbench.compare.record.RunRecord`,
+    which is written through netCDF4 alone, in the same layout, without importing xarray.
+    """
+    if hasattr(ds, "write_netcdf") and not hasattr(ds, "to_netcdf"):
+        record = ds
+        record.attrs = netcdf_attrs(record.attrs)
+        return write_atomically(path, record.write_netcdf, announce)
     return write_atomically(path, lambda tmp: _encodable(ds).to_netcdf(tmp, engine="netcdf4"), announce)
 
 

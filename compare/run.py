@@ -6,10 +6,9 @@ import math
 import sys
 import time as _time
 import warnings
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import xarray as xr
 
 from trackbench.nonfinite import NonFiniteState
 from trackbench.flows import Case, cell_fractions, get_case
@@ -18,7 +17,11 @@ from trackbench.trackers import Tracker, get_tracker
 
 from . import budget, metrics
 from .io import netcdf_attrs
+from .record import RunRecord
 from .provenance import provenance
+
+if TYPE_CHECKING:  # xarray (and pandas) cost 0.3-0.5 s to import; `trackbench run` writes without them
+    import xarray as xr
 
 #: Steps between checks for non-finite state (a check costs one reduction of the state).
 CHECK_EVERY = 8
@@ -137,11 +140,29 @@ def run_case(tracker: str | type[Tracker], case: str | Case, *, n: int | None = 
     NonFiniteState
         When the state goes non-finite; ``.dataset`` holds what was measured before.
     """
+    try:
+        return run_record(tracker, case, n=n, dt=dt, cfl=cfl, progress=progress, warmup=warmup, params=params,
+                          max_steps=max_steps, _legacy=legacy_params).to_xarray()
+    except NonFiniteState as exc:
+        if isinstance(exc.dataset, RunRecord):
+            exc.dataset = exc.dataset.to_xarray()
+        raise
+
+
+def run_record(tracker: str | type[Tracker], case: str | Case, *, n: int | None = None, dt: float | None = None,
+               cfl: float | None = None, progress: bool = False, warmup: bool = True,
+               params: dict[str, Any] | None = None, max_steps: int | None = None,
+               _legacy: dict[str, Any] | None = None) -> RunRecord:
+    """:func:`run_case`, returning the plain :class:`~trackbench.compare.record.RunRecord` (no xarray import).
+
+    On :class:`NonFiniteState` the exception's ``.dataset`` is the record measured so far.
+    """
+    legacy_params = _legacy or {}
     cls, case = _resolve(tracker, case)
     params = dict(params or {})
     if legacy_params:
         warnings.warn(f"run_case(..., {', '.join(sorted(legacy_params))}=...): pass tracker parameters as "
-                      f"params={{...}}; keyword tracker parameters are deprecated", DeprecationWarning, stacklevel=2)
+                      f"params={{...}}; keyword tracker parameters are deprecated", DeprecationWarning, stacklevel=3)
         both = sorted(set(legacy_params) & set(params))
         if both:
             raise TypeError(f"tracker parameter(s) {', '.join(both)} given both as keywords and in params")
@@ -212,16 +233,16 @@ def run_case(tracker: str | type[Tracker], case: str | Case, *, n: int | None = 
             if seg.t1 in output_times:
                 measure(seg.t1, step)
     except NonFiniteState as exc:
-        exc.dataset = _dataset(records, grid, cls, case, trk, schedule, courant, step, runtime, compile_s, init_s)
+        exc.dataset = _record(records, grid, cls, case, trk, schedule, courant, step, runtime, compile_s, init_s)
         exc.dataset.attrs["failure"] = str(exc)
         raise
     finally:
         if bar is not None:
             bar.close()
-    return _dataset(records, grid, cls, case, trk, schedule, courant, step, runtime, compile_s, init_s)
+    return _record(records, grid, cls, case, trk, schedule, courant, step, runtime, compile_s, init_s)
 
 
-def _dataset(records, grid, cls, case, trk, schedule, courant, steps, runtime, compile_s, init_s):
+def _record(records, grid, cls, case, trk, schedule, courant, steps, runtime, compile_s, init_s):
     times = np.array([r["time"] for r in records])
     nvert = max([len(r["interface"]) for r in records] + [1])
     iface = np.full((len(records), nvert, 2), np.nan)
@@ -293,4 +314,4 @@ def _dataset(records, grid, cls, case, trk, schedule, courant, steps, runtime, c
         attrs[f"param_{k}"] = v
     attrs.update(provenance())
     # Plain ``ds.to_netcdf(path)`` must work: bools as 0/1, no None.
-    return xr.Dataset(data, coords=coords, attrs=netcdf_attrs(attrs))
+    return RunRecord(data, coords, netcdf_attrs(attrs))

@@ -50,3 +50,49 @@ def test_atomic_write_leaves_old_file_on_failure(dataset, tmp_path, monkeypatch)
 def test_unwritable_folder(dataset, tmp_path):
     with pytest.raises(ValueError, match="does not exist"):
         write_netcdf(dataset, tmp_path / "missing" / "r.nc")
+
+
+def _netcdf_layout(path):
+    """Everything of a netCDF file that a reader sees: format, dimensions, variables, attributes, values."""
+    import netCDF4
+
+    with netCDF4.Dataset(path) as nc:
+        nc.set_auto_mask(False)
+        gattrs = [(k, type(nc.getncattr(k)).__name__, nc.getncattr(k)) for k in nc.ncattrs()]
+        dims = [(d.name, d.size) for d in nc.dimensions.values()]
+        variables = []
+        for name, var in nc.variables.items():
+            attrs = [(k, repr(var.getncattr(k))) for k in var.ncattrs()]
+            variables.append((name, str(var.dtype), var.dimensions, attrs, var.chunking(), var.filters(),
+                              np.asarray(var[...]).tobytes()))
+        return nc.file_format, dims, variables, gattrs
+
+
+@pytest.mark.parametrize("tracker, case", [("youngs", "zalesak"), ("particles", "paper-translation"),
+                                           ("levelset", "single-vortex")])
+def test_record_written_without_xarray_matches_xarray(tracker, case, tmp_path):
+    """`trackbench run` writes its RunRecord through netCDF4 alone: the file must be the one xarray writes."""
+    from trackbench.compare.run import run_record
+
+    record = run_record(tracker, case, n=16, warmup=False, max_steps=10**6)
+    direct = write_netcdf(record, tmp_path / "direct.nc")
+    through_xarray = write_netcdf(record.to_xarray(), tmp_path / "xarray.nc")
+    fmt_a, dims_a, vars_a, attrs_a = _netcdf_layout(direct)
+    fmt_b, dims_b, vars_b, attrs_b = _netcdf_layout(through_xarray)
+    assert fmt_a == fmt_b == "NETCDF4"
+    assert dims_a == dims_b
+    assert [v[0] for v in vars_a] == [v[0] for v in vars_b]
+    for a, b in zip(vars_a, vars_b):
+        assert a == b, a[0]
+    assert attrs_a == attrs_b
+    assert read_netcdf(direct).identical(read_netcdf(through_xarray))
+
+
+def test_record_indexes_like_the_dataset():
+    from trackbench.compare.run import run_record
+
+    record = run_record("youngs", "paper-translation", n=16, warmup=False)
+    ds = record.to_xarray()
+    assert dict(record.sizes) == dict(ds.sizes)
+    for name in [*ds.data_vars, *ds.coords]:
+        np.testing.assert_array_equal(record[name], ds[name].values)
