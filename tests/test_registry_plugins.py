@@ -136,3 +136,22 @@ def test_refresh_rediscovers_entry_points():
     before = registry.tracker_names()
     registry.refresh()
     assert registry.tracker_names() == before
+
+
+def test_cli_keeps_the_partial_record_of_a_blown_up_run(tmp_path, capsys):
+    """`trackbench run` writes what was measured before the blow-up (the record, without xarray) and exits 1."""
+    from trackbench.compare import cli
+    from trackbench.compare.io import read_netcdf
+
+    registry.register(_Blowup)
+    try:
+        out = tmp_path / "blown.nc"
+        code = cli.main(["run", "--tracker", "toy-blowup", "--case", "paper-zalesak", "--n", "16",
+                         "--set", "nan_after=20", "--out", str(out)])
+    finally:
+        registry._REGISTRY.pop("toy-blowup", None)
+    assert code == 1
+    assert "partial results written" in capsys.readouterr().err
+    ds = read_netcdf(out)
+    assert ds.sizes["time"] == 1 and "step 24" in ds.attrs["failure"]
+    assert ds.attrs["tracker"] == "toy-blowup"
