@@ -33,7 +33,7 @@ def main(argv=None):
     ap.add_argument("--n", type=int, default=256)
     ap.add_argument("--steps", type=int, default=20)
     args = ap.parse_args(argv)
-    case = get_case("rudman-zalesak")
+    case = get_case("zalesak")
     n = args.n
     grid = case.grid(n)
     dt = case.schedule(n, None, 0.25)[0].dt
@@ -72,7 +72,7 @@ def parts(n, reps=50):
     from trackbench.trackers.vof import active as A
     from trackbench.trackers.vof import youngs as Y
 
-    case = get_case("rudman-zalesak")
+    case = get_case("zalesak")
     grid = case.grid(n)
     dt = case.schedule(n, None, 0.25)[0].dt
     full = get_tracker("youngs")(grid, mode="full")
