@@ -8,17 +8,27 @@ the same time step, interleaved round by round in one process, one thread:
 - ``separable``: :class:`flows.SingleVortex`, declared ``a(t) u_s(x)``: the steady
   part's face Courant numbers computed once and scaled by ``a(t)`` each step;
 - ``user``: the same field written as a user writes it, with no declaration, so
-  its stream function is evaluated in numpy at every corner at every step (the
-  safe default).
+  its stream function is evaluated in numpy at every step (the safe default); a VOF
+  tracker in active mode evaluates it only at the corners of the faces its sweeps
+  read (trackers/vof/band_courant.py);
+- ``user-full``: the same, with that band evaluation forced off
+  (``tracker.band_velocity = False``): every corner of the grid at every step, as
+  before; only for the split VOF trackers, which have the switch;
+- ``user-velocity``: the same field given by ``velocity`` alone (no stream
+  function): face-midpoint values, band-evaluated like ``user``.
 
 The target (a time-dependent flow at >= 60% of the steady throughput at 256^2)
-is read off the ``ratio`` column. Numba compilation is done before timing.
+is read off the ``ratio`` column; ``points`` is the number of points the field
+was evaluated at in the last step (the band), or the whole grid's. Numba
+compilation is done before timing.
 
 Usage::
 
     python -m benchmarks.bench_timedep                          # youngs, n = 256
-    python -m benchmarks.bench_timedep --trackers youngs,fct,levelset --n 256 --steps 100 --rounds 5 \\
-        --json results/timedep_bench.json
+    python -m benchmarks.bench_timedep --trackers youngs,fct,flair,hirt-nichols,levelset --n 256 \\
+        --steps 100 --rounds 5 --json results/timedep_bench.json
+    python -m benchmarks.bench_timedep --trackers youngs --n 1024 --steps 100 --rounds 5 \\
+        --json results/timedep_bench.json --append
 """
 from __future__ import annotations
 
@@ -46,11 +56,29 @@ class UserVortex(VelocityField):
         return np.cos(np.pi * t / 8.0) * (np.sin(np.pi * x) * np.sin(np.pi * y)) ** 2 / np.pi
 
 
-FLOWS = {"steady": DeformingVortex, "separable": lambda: SingleVortex(8.0), "user": UserVortex}
+class UserVortexVelocity(UserVortex):
+    """The same field with no stream function: trackers take face-midpoint velocities."""
+
+    stream_function = VelocityField.stream_function
+
+
+#: key -> (the flow, whether the band evaluation is on).
+FLOWS = {"steady": (DeformingVortex, True), "separable": (lambda: SingleVortex(8.0), True),
+         "user": (UserVortex, True), "user-full": (UserVortex, False), "user-velocity": (UserVortexVelocity, True)}
+
+
+def _points(trk, n, flow):
+    """Points the field was evaluated at in the last step."""
+    band = getattr(trk, "_band", None)
+    if band is not None and getattr(trk, "band_velocity", False):
+        return band.points
+    if flow.has_stream_function:
+        return (n + 1) ** 2
+    return 2 * n * (n + 1)
 
 
 def bench(trackers=("youngs",), n=256, steps=100, rounds=5, log=print):
-    """Rows ``{tracker, flow, n, steps, cell_steps_per_s (median), ratio (to steady)}``."""
+    """Rows ``{tracker, flow, n, steps, cell_steps_per_s (median), ratio (to steady), points}``."""
     case = get_case("single-vortex")
     dt = case.resolve_dt(n)
     shape = Circle((0.5, 0.75), 0.15)
@@ -58,9 +86,12 @@ def bench(trackers=("youngs",), n=256, steps=100, rounds=5, log=print):
     for name in trackers:
         cls = get_tracker(name)
         runs = {}
-        for key, make in FLOWS.items():
+        for key, (make, band) in FLOWS.items():
+            if not band and not hasattr(cls, "band_velocity"):
+                continue
             flow = make()
             trk = cls(case.grid(n))
+            trk.band_velocity = band
             trk.initialize(shape)
             for k in range(2):  # compile / warm caches outside the timing
                 trk.advance(flow, k * dt, dt)
@@ -74,11 +105,13 @@ def bench(trackers=("youngs",), n=256, steps=100, rounds=5, log=print):
                 times.append(time.perf_counter() - tick)
                 run[2] = k0 + steps
         base = n * n * steps / statistics.median(runs["steady"][3])
-        for key, (_, _, _, times) in runs.items():
+        for key, (trk, flow, _, times) in runs.items():
             rate = n * n * steps / statistics.median(times)
+            pts = _points(trk, n, flow) if key.startswith("user") else 0
             rows.append({"tracker": name, "flow": key, "n": n, "steps": steps, "rounds": rounds,
-                         "cell_steps_per_s": rate, "ratio": rate / base})
-            log(f"{name:12s} {key:10s} n={n} {rate / 1e6:8.1f} M cell-steps/s  ratio to steady {rate / base:5.2f}")
+                         "cell_steps_per_s": rate, "ratio": rate / base, "points": pts})
+            log(f"{name:12s} {key:13s} n={n} {rate / 1e6:8.1f} M cell-steps/s  ratio to steady {rate / base:5.2f}"
+                f"  points {pts}")
     return rows
 
 
@@ -89,11 +122,17 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--json", help="also write the rows to this JSON file")
+    ap.add_argument("--append", action="store_true", help="add the rows to those already in --json")
     a = ap.parse_args(argv)
     rows = bench(a.trackers.split(","), a.n, a.steps, a.rounds)
     if a.json:
+        import json
+
         from trackbench.compare.io import write_json
 
+        if a.append and os.path.exists(a.json):
+            with open(a.json) as fh:
+                rows = json.load(fh) + rows
         write_json(rows, a.json)
 
 

@@ -421,6 +421,9 @@ class FCT(SplitVOF):
     cfl_limit = 0.5
     #: The limiter reads two cells further than a donor flux does (trackers/vof/active.py).
     active_levels = 3
+    #: Its sweeps on the active set read face Courant numbers on the faces of level 3 only (the fluxes
+    #: and the low-order solution): trackers/vof/band_courant.py evaluates no others.
+    courant_level = 3
     parameters = {
         "bounds": Parameter("sweep", "neighbourhood of the FCT bounds: sweep (1D, the split form) or box (3x3)",
                             str, choices=BOUNDS),

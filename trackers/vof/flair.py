@@ -385,6 +385,9 @@ class Flair(FaceFluxVOF):
     description = "Ashgriz & Poo 1991 FLAIR: face line segments from the two neighbouring fractions, split sweeps"
     #: The swept strip must stay inside the donor's half next to the face; and split boundedness.
     cfl_limit = 0.5
+    #: Its sweeps on the active set read face Courant numbers on the faces of level 1 only (the donor
+    #: and reconstructed fluxes, the update): trackers/vof/band_courant.py evaluates no others.
+    courant_level = 1
     parameters = {"mode": MODE}
 
     def face_fluxes(self, c, courant, axis, flux):

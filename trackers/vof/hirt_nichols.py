@@ -248,6 +248,9 @@ class HirtNichols(FaceFluxVOF):
     description = "Hirt & Nichols 1981 donor-acceptor VOF (SOLA-VOF flux rule), split sweeps"
     #: SOLA-VOF halves the step when |u| dt > dx / 2 (``VFCONV``, flag ``FLGC``).
     cfl_limit = 0.5
+    #: Its sweeps on the active set read face Courant numbers on the faces of level 1 only (the
+    #: donor-acceptor fluxes, the update): trackers/vof/band_courant.py evaluates no others.
+    courant_level = 1
     parameters = {
         "emf": Parameter(EMF, "fraction below which a cell counts as empty (SOLA-VOF's EMF)", float),
         "surface_only": Parameter(True, "orient only mixed cells next to an empty one, as SOLA-VOF does "

@@ -48,6 +48,7 @@ from trackbench.flows import cell_fractions
 from ..base import Parameter, Tracker
 from .active import (SNAP, ActiveSet, apply_fluxes_on, clip_cell, clip_on, donor_fluxes_on,  # noqa: F401
                      fraction_at, indicator_on)
+from .band_courant import BandCourant, undeclared
 
 
 @njit(cache=True, fastmath={"reassoc", "nsz", "contract"})
@@ -156,6 +157,14 @@ class SplitVOF(Tracker):
     #: A method whose sweeps support the active set declares the parameter ``mode`` (:data:`MODE`);
     #: one that does not (a plugin's full-grid sweep) always runs on the whole grid.
     active_levels = 2
+    #: The active level whose cells' faces are all the face Courant numbers a sweep on the active set
+    #: reads (1 for the donor-flux methods, 3 for FCT); None: not declared, so a field is always
+    #: evaluated on the whole grid.
+    courant_level = None
+    #: Evaluate a field that declares nothing (trackers/vof/band_courant.py: ``undeclared``) only on
+    #: the faces of ``courant_level`` in active mode (bitwise the same field). Set it to False on an
+    #: instance to force the whole-grid evaluation (the cross-check of tests/test_vof_active.py).
+    band_velocity = True
 
     def initialize(self, shape):
         self.shape = shape
@@ -166,6 +175,7 @@ class SplitVOF(Tracker):
         self._faces_key = None
         self._cc = np.empty_like(self.c)
         self.active = None
+        self._band = None
         if self.params.get("mode", "full") == "active":
             shift = 1 if self.params.get("split") == "strang" else 0
             self.active = ActiveSet(*self.c.shape, self.active_levels, shift)
@@ -212,8 +222,25 @@ class SplitVOF(Tracker):
         self._faces_key = key
         return self._courant
 
+    def band_courant(self, flow, t, dt):
+        """``(ax, ay, hx)`` of an undeclared field on the faces the sweeps of this step read, or None.
+
+        Only in active mode, with ``band_velocity`` on, ``courant_level`` declared and the field
+        :func:`trackers.vof.band_courant.undeclared`; ``hx = 0.5 ax`` for Strang's half sweeps
+        (None otherwise). Every other face holds NaN (trackers/vof/band_courant.py), so the arrays
+        serve this step's sweeps only; :meth:`face_courant` gives the whole grid.
+        """
+        if (self.active is None or not self.band_velocity or self.courant_level is None
+                or not undeclared(flow) or flow is getattr(self, "_band_refused", None)):
+            return None
+        if self._band is None:
+            self._band = BandCourant(self.grid, half=self.params.get("split") == "strang")
+        out = self._band.evaluate(flow, t, dt, self.active, self.courant_level)
+        if out is None:          # values of another dtype: the whole grid from now on, for this field
+            self._band_refused = flow
+        return out
+
     def advance(self, flow, t, dt):
-        ax, ay = self.face_courant(flow, t + 0.5 * dt, dt)
         cc = self._cc
         act = self.active
         fraction = self.params.get("dilatation", "indicator") == "fraction"
@@ -226,15 +253,24 @@ class SplitVOF(Tracker):
             np.copyto(cc, self.c)
         else:
             indicator(self.c, cc)
+        # After the set is renewed: the band evaluation covers the faces of this step's set.
+        band = self.band_courant(flow, t + 0.5 * dt, dt)
+        if band is not None:
+            ax, ay, half = band
+        else:
+            ax, ay = self.face_courant(flow, t + 0.5 * dt, dt)
+            half = None
         split = self.params.get("split", "alternate")
         if split == "strang":
             # Strang 1968: half x, full y, half x. The cc terms still sum to dt div(u) = 0.
-            if getattr(self, "_half_src", None) is not ax:
-                self._half = 0.5 * ax
-                self._half_src = ax
-            self.sweep(self.c, self._half, cc, 1)
+            if half is None:
+                if getattr(self, "_half_src", None) is not ax:
+                    self._half = 0.5 * ax
+                    self._half_src = ax
+                half = self._half
+            self.sweep(self.c, half, cc, 1)
             self.sweep(self.c, ay, cc, 0)
-            self.sweep(self.c, self._half, cc, 1)
+            self.sweep(self.c, half, cc, 1)
         else:
             order = (1, 0) if (self.steps % 2 == 0 or split == "fixed") else (0, 1)
             for axis in order:

@@ -253,6 +253,9 @@ class Youngs(SplitVOF):
     name = "youngs"
     description = "Youngs 1982 PLIC, exact line constant (Scardovelli & Zaleski 2000), split WY 2010"
     cfl_limit = 0.5
+    #: Its sweeps on the active set read face Courant numbers on the faces of level 1 only (the donor
+    #: and reconstructed fluxes, the update): trackers/vof/band_courant.py evaluates no others.
+    courant_level = 1
     parameters = {
         "normal": Parameter("youngs", "interface normal: youngs (the paper), myc or elvira", str, choices=METHODS),
         "mode": MODE,
