@@ -129,3 +129,141 @@ def test_outflow_through_the_edges_is_counted_alike(name):
     out = full.diagnostics()["outflow_volume"]
     assert out > 0.01
     assert active.diagnostics()["outflow_volume"] == pytest.approx(out, rel=1e-12)
+
+
+# ---------------------------------------------------------------------------
+# Band evaluation of an undeclared field (trackers/vof/band_courant.py): bitwise the whole grid's.
+
+class Swirl(flows.VelocityField):
+    """A field written as a user writes one (no declaration): the single vortex reversed with period 1,
+    so that within a run the interface goes out and back over faces the band has left."""
+
+    def velocity(self, x, y, t=0.0):
+        a = np.cos(np.pi * t)
+        return (a * np.sin(np.pi * x) ** 2 * np.sin(2 * np.pi * y), -a * np.sin(2 * np.pi * x) * np.sin(np.pi * y) ** 2)
+
+    def stream_function(self, x, y, t=0.0):
+        return np.cos(np.pi * t) * (np.sin(np.pi * x) * np.sin(np.pi * y)) ** 2 / np.pi
+
+
+class SwirlVelocity(Swirl):
+    """The same field given by its velocity alone: face-midpoint values."""
+
+    stream_function = flows.VelocityField.stream_function
+
+
+#: Option sets that change which faces a sweep reads (the level, Strang's shifted levels) or what it does there.
+BAND_OPTIONS = {name: [{}, {"split": "strang"}, {"split": "fixed", "dilatation": "fraction"}]
+                for name in ACTIVE_TRACKERS}
+BAND_OPTIONS["fct"] += [{"bounds": "box"}, {"bounds": "box", "split": "strang", "clip": False}]
+BAND_OPTIONS["hirt-nichols"] += [{"surface_only": False}]
+BAND_OPTIONS["youngs"] += [{"normal": "elvira", "split": "strang"}]
+BAND_CASES = [(name, params) for name in ACTIVE_TRACKERS for params in BAND_OPTIONS[name]]
+
+
+def _band_triple(name, n, shape, **params):
+    """The same tracker three ways: mode=full; active with the band evaluation off; active with it on."""
+    grid = flows.Grid.square(n)
+    full = get_tracker(name)(grid, mode="full", **params)
+    off = get_tracker(name)(grid, mode="active", **params)
+    off.band_velocity = False
+    band = get_tracker(name)(grid, mode="active", **params)
+    for trk in (full, off, band):
+        trk.initialize(shape)
+    return full, off, band
+
+
+def test_every_active_tracker_declares_the_faces_it_reads():
+    for name in ACTIVE_TRACKERS:
+        cls = get_tracker(name)
+        assert cls.courant_level is not None and 1 <= cls.courant_level <= cls.active_levels, name
+
+
+@pytest.mark.parametrize("field", [Swirl, SwirlVelocity])
+@pytest.mark.parametrize("name,params", BAND_CASES)
+def test_band_evaluation_equals_the_whole_grid_bitwise(name, params, field):
+    n = 48
+    flow = field()
+    full, off, band = _band_triple(name, n, flows.Circle((0.5, 0.72), 0.15), **params)
+    dt = 0.25 / n          # |u| <= 1
+    for k in range(160):   # t up to 0.83: out, and back over faces the band has left
+        for trk in (full, off, band):
+            trk.advance(flow, k * dt, dt)
+        assert np.array_equal(full.c, off.c) and np.array_equal(full.c, band.c), f"fields differ at step {k + 1}"
+    # The band path ran, on fewer points than the grid has (without the clip's snap the round-off
+    # residues spread until every cell is active); the switch turned it off.
+    whole = (n + 1) ** 2 if flow.has_stream_function else 2 * n * (n + 1)   # corners, or faces
+    assert off._band is None and 0 < band._band.points <= whole
+    if params.get("clip", True):
+        assert band._band.points < whole / 2
+    assert full.diagnostics()["outflow_volume"] == band.diagnostics()["outflow_volume"]
+
+
+def test_band_evaluation_after_the_field_is_replaced_from_outside():
+    full, off, band = _band_triple("youngs", 24, flows.Circle((0.5, 0.7), 0.2))
+    flow, dt = Swirl(), 0.25 / 24
+    for k in range(30):
+        if k == 10:
+            for trk in (full, off, band):
+                trk.c = np.roll(trk.c, 4, axis=0)
+        for trk in (full, off, band):
+            trk.advance(flow, k * dt, dt)
+        assert np.array_equal(full.c, band.c) and np.array_equal(full.c, off.c)
+
+
+def test_elementwise_numpy_on_a_gathered_subset_equals_the_whole_array():
+    """What the band evaluation relies on: a pointwise numpy expression gives each element the same
+    value on a 1-D gather of the grid's points (any length, any alignment) as on the whole grid."""
+    rng = np.random.default_rng(7)
+    g = flows.Grid.square(96)
+    X, Y = g.corners()
+    exprs = [lambda x, y: Swirl().stream_function(x, y, 0.3), lambda x, y: Swirl().velocity(x, y, 0.3)[0],
+             lambda x, y: Swirl().velocity(x, y, 0.3)[1], lambda x, y: np.exp(-x) * np.tanh(y) + np.arctan2(y, x),
+             lambda x, y: np.hypot(x, y) ** 1.5 - np.log1p(x) * np.cos(3 * y)]
+    for expr in exprs:
+        whole = expr(X, Y).ravel()
+        for m in (1, 3, 7, 8, 9, 31, 64, 1000, X.size):
+            idx = rng.choice(X.size, m, replace=False)
+            for shift in (0, 1, 3):   # a buffer's slice that starts off the allocation's alignment
+                xs, ys = np.empty(m + shift)[shift:], np.empty(m + shift)[shift:]
+                xs[:], ys[:] = X.ravel()[idx], Y.ravel()[idx]
+                assert np.array_equal(expr(xs, ys), whole[idx]), (m, shift)
+
+
+def test_a_sweep_reading_beyond_its_declared_level_meets_nan():
+    """The guard: faces outside the evaluated band hold NaN, so a method whose sweep reads faces it
+    did not declare (here: level 1 while it declares level 0) gets a non-finite field at once."""
+    from trackbench.trackers.vof.youngs import Youngs
+
+    class Undeclared(Youngs):
+        courant_level = 0
+
+    trk = Undeclared(flows.Grid.square(24))
+    trk.initialize(flows.Circle((0.5, 0.7), 0.2))
+    trk.advance(Swirl(), 0.0, 0.01)
+    assert not np.isfinite(trk.c).all()
+
+
+def test_declared_fields_keep_their_own_paths():
+    class OwnFaces(Swirl):
+        def face_velocities(self, grid, t=0.0):
+            return flows.VelocityField.face_velocities(self, grid, t)
+
+    class Psi32(Swirl):
+        def stream_function(self, x, y, t=0.0):
+            return super().stream_function(x, y, t).astype(np.float32)
+
+    grid = flows.Grid.square(24)
+    for flow in (flows.SingleVortex(8.0), flows.DeformingVortex(), flows.ReversingShear(1.0), OwnFaces()):
+        trk = get_tracker("youngs")(grid)
+        trk.initialize(flows.Circle((0.5, 0.7), 0.2))
+        trk.advance(flow, 0.0, 0.01)
+        assert trk._band is None, flow
+    # A stream function of another dtype than float64 (whose differences the whole grid takes in that
+    # dtype) is evaluated on the whole grid from then on: the same field.
+    full, _, band = _band_triple("youngs", 24, flows.Circle((0.5, 0.7), 0.2))
+    flow = Psi32()
+    for k in range(10):
+        full.advance(flow, k * 0.01, 0.01)
+        band.advance(flow, k * 0.01, 0.01)
+    assert band._band_refused is flow and np.array_equal(full.c, band.c)
