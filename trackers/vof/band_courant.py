@@ -8,20 +8,24 @@ read the face Courant numbers of the cells of one level only (the tracker's ``co
 1 for the donor-flux methods, 3 for FCT; with Strang splitting the levels start one dilation
 further out, which the shifted ``lo``/``hi`` already hold), so only those faces are evaluated:
 
-1. :func:`gather` lists the x and y faces of the cells of that level (each once) and either the
-   cell corners they need (from a stream function) or their own midpoints (from ``velocity``),
-   copying the coordinates into 1-D arrays;
-2. the field is evaluated on those arrays in one vectorised call;
-3. :func:`scatter_psi` / :func:`scatter_velocity` write the Courant numbers of the listed faces
-   with the expressions of :meth:`trackbench.flows.VelocityField.face_velocities` followed by the
+1. :func:`gather` takes the runs of that level and lists, each once, either the cell corners of
+   their cells (from a stream function) or the midpoints of their x and y faces (from
+   ``velocity`` alone), copying the coordinates into 1-D arrays;
+2. the field is evaluated on those arrays in one vectorised call, at the time the driver asks
+   for (``t + dt/2``);
+3. :func:`scatter_psi` / :func:`scatter_velocity` write the Courant numbers of those faces with
+   the expressions of :meth:`trackbench.flows.VelocityField.face_velocities` followed by the
    driver's ``u * (dt / dx)``, operation for operation, so each value is bitwise the one of the
-   whole-grid evaluation provided the field is pointwise (each output element depends on the same
-   element of ``x`` and ``y`` alone, as numpy's elementwise functions are; tests/test_vof_active.py
-   checks that on whole runs).
+   whole-grid evaluation provided the field is pointwise: each output element depends on the same
+   element of ``x`` and ``y`` alone, as numpy's elementwise functions do (tests/test_vof_active.py
+   checks that property of numpy, and the fields over whole runs, on every VOF tracker). A field
+   that is not pointwise (one that looks at the shape of its input, say) needs
+   ``tracker.band_velocity = False``.
 
-Guard: every face outside the current list holds NaN (the previous step's faces are reset
+Guard: every face outside this step's runs holds NaN (the previous step's faces are reset
 first), so a sweep that read a face beyond its declared level would put a NaN into ``C``, and
 the run loop's finiteness check would stop the run instead of it going on with a stale value.
+Cost: O(band) per step, with one grid-sized corner buffer besides the two Courant arrays.
 """
 from __future__ import annotations
 
@@ -45,44 +49,51 @@ def undeclared(flow) -> bool:
 
 @njit(cache=True)
 def capacity(lo, hi, count, lev):
-    """Sum over the runs of level ``lev`` of (cells + 1): bounds the x faces; twice it bounds the
-    y faces and the corners."""
+    """(runs, sum over them of cells + 1) of level ``lev``: the second bounds the x faces, and twice
+    it the y faces and the corners."""
+    runs = 0
     total = 0
     for j in range(count.shape[1]):
+        runs += count[lev, j]
         for k in range(count[lev, j]):
             total += hi[lev, j, k] - lo[lev, j, k] + 1
-    return total
+    return runs, total
 
 
 @njit(cache=True)
-def gather(lo, hi, count, lev, ax, ay, hx, half, xlist, ylist, prev, psi, clist, corners, xf, yf, xc, yc, xs, ys,
-           xs2, ys2):
-    """List this step's faces and their evaluation points; returns (x faces, y faces, corners).
+def gather(lo, hi, count, lev, ax, ay, hx, half, psi, runs, prev, clist, xlist, ylist, corners, xf, yf, xc, yc,
+           xs, ys, xs2, ys2):
+    """Reset the previous call's faces, record this call's runs and list its evaluation points;
+    returns (x faces, y faces, corners) listed.
 
-    ``ax`` (ny, nx + 1), ``ay`` (ny + 1, nx) and, if ``half``, ``hx`` (shaped like ``ax``) are the
-    Courant arrays, NaN outside the previous call's faces (``prev[0]``, ``prev[1]`` of them, their
-    flat numbers in ``xlist``, ``ylist``); those are reset to NaN first, so that a NaN marks a face
-    not yet listed (a y face is shared by two rows of cells; the x faces of a row's runs are
-    distinct, since runs are disjoint and never adjacent). ``psi`` is the flat (ny + 1) (nx + 1)
-    corner buffer, NaN outside the previous call's corners (``prev[2]``, in ``clist``), reset the
-    same way. With ``corners``, the points are the cell corners of the listed faces (``xs, ys`` =
-    ``xf[i], yf[j]``); otherwise the x-face midpoints ``(xf[i], yc[j])`` in ``xs, ys`` and the
-    y-face midpoints ``(xc[i], yf[j])`` in ``xs2, ys2``. Integer divisions are avoided: they cost
-    more than the rest of the loop.
+    ``ax`` (ny, nx + 1), ``ay`` (ny + 1, nx), ``hx`` (shaped like ``ax``; written only if ``half``)
+    and the flat (ny + 1) (nx + 1) corner buffer ``psi`` hold NaN except on the faces and corners
+    of the cells of the runs ``runs[:prev[0]]`` (rows ``(j, s, e)``, cells ``s <= i < e``) of the
+    previous call; those are reset to NaN first, and this call's runs recorded in their place.
+    With ``corners``: the cell corners of the runs, each once (a NaN marks one not yet listed; a
+    row of corners is shared by two rows of cells), in ``clist`` (flat numbers) and ``xs, ys``
+    (``xf[i], yf[j]``). Otherwise the faces: the x faces in ``xlist`` and their midpoints
+    ``(xf[i], yc[j])`` in ``xs, ys`` (distinct: runs are disjoint and never adjacent), the y faces
+    each once in ``ylist`` and ``(xc[i], yf[j])`` in ``xs2, ys2``.
     """
     ny = ax.shape[0]
     nx = ay.shape[1]
-    axf = ax.reshape(-1)
-    ayf = ay.reshape(-1)
-    hxf = hx.reshape(-1)
+    w = nx + 1
     for q in range(prev[0]):
-        axf[xlist[q]] = np.nan
+        j = runs[q, 0]
+        s = runs[q, 1]
+        e = runs[q, 2]
+        for i in range(s, e + 1):
+            ax[j, i] = np.nan
+            psi[j * w + i] = np.nan
+            psi[(j + 1) * w + i] = np.nan
         if half:
-            hxf[xlist[q]] = np.nan
-    for q in range(prev[1]):
-        ayf[ylist[q]] = np.nan
-    for q in range(prev[2]):
-        psi[clist[q]] = np.nan
+            for i in range(s, e + 1):
+                hx[j, i] = np.nan
+        for i in range(s, e):
+            ay[j, i] = np.nan
+            ay[j + 1, i] = np.nan
+    nrun = 0
     mx = 0
     my = 0
     m = 0
@@ -90,37 +101,35 @@ def gather(lo, hi, count, lev, ax, ay, hx, half, xlist, ylist, prev, psi, clist,
         for k in range(count[lev, j]):
             s = lo[lev, j, k]
             e = hi[lev, j, k]
-            for i in range(s, e + 1):
-                f = j * (nx + 1) + i
-                axf[f] = 0.0
-                xlist[mx] = f
-                if not corners:
-                    xs[mx] = xf[i]
-                    ys[mx] = yc[j]
-                mx += 1
-            for r in range(j, j + 2):
-                for i in range(s, e):
-                    f = r * nx + i
-                    if ayf[f] != ayf[f]:
-                        ayf[f] = 0.0
-                        ylist[my] = f
-                        if not corners:
-                            xs2[my] = xc[i]
-                            ys2[my] = yf[r]
-                        my += 1
+            runs[nrun, 0] = j
+            runs[nrun, 1] = s
+            runs[nrun, 2] = e
+            nrun += 1
             if corners:
                 for r in range(j, j + 2):
                     for i in range(s, e + 1):
-                        cn = r * (nx + 1) + i
+                        cn = r * w + i
                         if psi[cn] != psi[cn]:
                             psi[cn] = 0.0
                             clist[m] = cn
                             xs[m] = xf[i]
                             ys[m] = yf[r]
                             m += 1
-    prev[0] = mx
-    prev[1] = my
-    prev[2] = m
+            else:
+                for i in range(s, e + 1):
+                    xlist[mx] = j * w + i
+                    xs[mx] = xf[i]
+                    ys[mx] = yc[j]
+                    mx += 1
+                for r in range(j, j + 2):
+                    for i in range(s, e):
+                        if ay[r, i] != ay[r, i]:
+                            ay[r, i] = 0.0
+                            ylist[my] = r * nx + i
+                            xs2[my] = xc[i]
+                            ys2[my] = yf[r]
+                            my += 1
+    prev[0] = nrun
     return mx, my, m
 
 
@@ -187,42 +196,39 @@ class BandCourant:
         self.ay = np.full((ny + 1, nx), np.nan)
         self.hx = np.full((ny, nx + 1), np.nan) if half else self.ax
         self.psi = np.full((ny + 1) * (nx + 1), np.nan)
-        self.prev = np.zeros(3, dtype=np.int64)
+        self.prev = np.zeros(1, dtype=np.int64)
+        self.runs = np.zeros((0, 3), dtype=np.int64)
         self._size = 0
-        self._grow(1024)
         self.points = 0  # evaluation points of the last step (for the benchmark's record)
 
-    def _grow(self, size):
-        old = self._size
-        xl = np.zeros(size, dtype=np.int64)
-        yl = np.zeros(2 * size, dtype=np.int64)
-        cl = np.zeros(2 * size, dtype=np.int64)
-        if old:
-            xl[:old] = self.xlist     # the previous call's faces and corners are still to be reset
-            yl[:2 * old] = self.ylist
-            cl[:2 * old] = self.clist
-        self.xlist, self.ylist, self.clist = xl, yl, cl
-        self.xs = np.zeros(2 * size)
-        self.ys = np.zeros(2 * size)
-        self.xs2 = np.zeros(2 * size)
-        self.ys2 = np.zeros(2 * size)
-        self._size = size
+    def _grow(self, nrun, size):
+        if nrun > len(self.runs):
+            runs = np.zeros((max(nrun, 2 * len(self.runs), 64), 3), dtype=np.int64)
+            runs[:len(self.runs)] = self.runs     # the previous call's runs are still to be reset
+            self.runs = runs
+        if size > self._size:
+            size = max(size, 2 * self._size, 1024)
+            self.xlist = np.zeros(size, dtype=np.int64)
+            self.ylist = np.zeros(2 * size, dtype=np.int64)
+            self.clist = np.zeros(2 * size, dtype=np.int64)
+            self.xs, self.ys, self.xs2, self.ys2 = (np.zeros(2 * size) for _ in range(4))
+            self._size = size
 
     def evaluate(self, flow, t, dt, act, level):
         """``(ax, ay, hx)`` at time ``t`` on the faces of the cells of ``act``'s level ``level``
         (``hx`` is None unless ``half``); NaN on every other face.
 
-        Returns None, with the buffers left consistent, if the field's values cannot be used as
-        they are (a stream function or velocity of another dtype than float64, whose whole-grid
-        arithmetic would differ): the caller then evaluates on the whole grid.
+        Returns None, with the buffers left consistent, if the stream function's values are not
+        float64 (the whole grid takes their differences in their own dtype, which the band could
+        not reproduce): the caller then evaluates on the whole grid.
         """
         g = self.grid
-        need = capacity(act.lo, act.hi, act.count, level)
-        if need > self._size:
-            self._grow(max(need, 2 * self._size))
+        nrun, need = capacity(act.lo, act.hi, act.count, level)
+        if nrun > len(self.runs) or need > self._size:
+            self._grow(nrun, need)
         corners = flow.has_stream_function
-        args = (act.lo, act.hi, act.count, level, self.ax, self.ay, self.hx, self.half, self.xlist, self.ylist,
-                self.prev, self.psi, self.clist)
+        args = (act.lo, act.hi, act.count, level, self.ax, self.ay, self.hx, self.half, self.psi, self.runs,
+                self.prev, self.clist, self.xlist, self.ylist)
         grid = (g.x_faces, g.y_faces, g.x, g.y, self.xs, self.ys, self.xs2, self.ys2)
         mx, my, m = gather(*args, corners, *grid)
         kx, ky = dt / g.dx, dt / g.dy
