@@ -25,7 +25,7 @@ further out, which the shifted ``lo``/``hi`` already hold), so only those faces 
 Guard: every face outside this step's runs holds NaN (the previous step's faces are reset
 first), so a sweep that read a face beyond its declared level would put a NaN into ``C``, and
 the run loop's finiteness check would stop the run instead of it going on with a stale value.
-Cost: O(band) per step, with one grid-sized corner buffer besides the two Courant arrays.
+Cost: O(band) per step; no grid-sized array besides the two Courant arrays (and Strang's half).
 """
 from __future__ import annotations
 
@@ -61,20 +61,25 @@ def capacity(lo, hi, count, lev):
 
 
 @njit(cache=True)
-def gather(lo, hi, count, lev, ax, ay, hx, half, psi, runs, prev, clist, xlist, ylist, corners, xf, yf, xc, yc,
+def gather(lo, hi, count, lev, ax, ay, hx, half, runs, prev, offs, xlist, ylist, corners, xf, yf, xc, yc,
            xs, ys, xs2, ys2):
     """Reset the previous call's faces, record this call's runs and list its evaluation points;
     returns (x faces, y faces, corners) listed.
 
-    ``ax`` (ny, nx + 1), ``ay`` (ny + 1, nx), ``hx`` (shaped like ``ax``; written only if ``half``)
-    and the flat (ny + 1) (nx + 1) corner buffer ``psi`` hold NaN except on the faces and corners
-    of the cells of the runs ``runs[:prev[0]]`` (rows ``(j, s, e)``, cells ``s <= i < e``) of the
-    previous call; those are reset to NaN first, and this call's runs recorded in their place.
-    With ``corners``: the cell corners of the runs, each once (a NaN marks one not yet listed; a
-    row of corners is shared by two rows of cells), in ``clist`` (flat numbers) and ``xs, ys``
-    (``xf[i], yf[j]``). Otherwise the faces: the x faces in ``xlist`` and their midpoints
+    ``ax`` (ny, nx + 1), ``ay`` (ny + 1, nx) and ``hx`` (shaped like ``ax``; used only if ``half``)
+    hold NaN except on the faces of the cells of the previous call's runs ``runs[:prev[0]]``
+    (``(j, s, e)``: row ``j``, cells ``s <= i < e``); those are reset to NaN first, and this
+    call's runs recorded in their place.
+
+    With ``corners``: the cell corners of the runs, each once, in ``xs, ys`` (``xf[i], yf[r]``).
+    Corner row ``r`` is shared by the runs of cell rows ``r - 1`` (their top corners) and ``r``
+    (their bottom ones); both lists are sorted, so one merge walk gives their union as contiguous
+    ranges, and ``offs[q] = (bottom, top)`` is where corner ``s`` of run ``q``'s bottom and top
+    rows was put: corners ``s..e`` of each follow it in order.
+
+    Otherwise the faces: the x faces in ``xlist`` (flat numbers) and their midpoints
     ``(xf[i], yc[j])`` in ``xs, ys`` (distinct: runs are disjoint and never adjacent), the y faces
-    each once in ``ylist`` and ``(xc[i], yf[j])`` in ``xs2, ys2``.
+    each once (a NaN marks one not yet listed) in ``ylist`` and ``(xc[i], yf[r])`` in ``xs2, ys2``.
     """
     ny = ax.shape[0]
     nx = ay.shape[1]
@@ -85,8 +90,6 @@ def gather(lo, hi, count, lev, ax, ay, hx, half, psi, runs, prev, clist, xlist, 
         e = runs[q, 2]
         for i in range(s, e + 1):
             ax[j, i] = np.nan
-            psi[j * w + i] = np.nan
-            psi[(j + 1) * w + i] = np.nan
         if half:
             for i in range(s, e + 1):
                 hx[j, i] = np.nan
@@ -94,73 +97,103 @@ def gather(lo, hi, count, lev, ax, ay, hx, half, psi, runs, prev, clist, xlist, 
             ay[j, i] = np.nan
             ay[j + 1, i] = np.nan
     nrun = 0
+    for j in range(ny):
+        for k in range(count[lev, j]):
+            runs[nrun, 0] = j
+            runs[nrun, 1] = lo[lev, j, k]
+            runs[nrun, 2] = hi[lev, j, k]
+            nrun += 1
+    prev[0] = nrun
     mx = 0
     my = 0
     m = 0
-    for j in range(ny):
-        for k in range(count[lev, j]):
-            s = lo[lev, j, k]
-            e = hi[lev, j, k]
-            runs[nrun, 0] = j
-            runs[nrun, 1] = s
-            runs[nrun, 2] = e
-            nrun += 1
-            if corners:
-                for r in range(j, j + 2):
-                    for i in range(s, e + 1):
-                        cn = r * w + i
-                        if psi[cn] != psi[cn]:
-                            psi[cn] = 0.0
-                            clist[m] = cn
-                            xs[m] = xf[i]
-                            ys[m] = yf[r]
-                            m += 1
-            else:
-                for i in range(s, e + 1):
-                    xlist[mx] = j * w + i
-                    xs[mx] = xf[i]
-                    ys[mx] = yc[j]
-                    mx += 1
-                for r in range(j, j + 2):
-                    for i in range(s, e):
-                        if ay[r, i] != ay[r, i]:
-                            ay[r, i] = 0.0
-                            ylist[my] = r * nx + i
-                            xs2[my] = xc[i]
-                            ys2[my] = yf[r]
-                            my += 1
-    prev[0] = nrun
+    if corners:
+        a0 = 0                      # the runs of cell row r - 1 are runs[a0:a1]
+        a1 = 0
+        b0 = 0                      # those of cell row r, runs[b0:b1]
+        for r in range(ny + 1):
+            b1 = b0
+            while b1 < nrun and runs[b1, 0] == r:
+                b1 += 1
+            pa = a0
+            pb = b0
+            us = -2                 # the range being emitted: corners us..ue, corner us at offset uoff
+            ue = -2
+            uoff = 0
+            while pa < a1 or pb < b1:
+                # the run that starts first: from the row below (its top corners) or this row
+                below = pb >= b1 or (pa < a1 and runs[pa, 1] <= runs[pb, 1])
+                q = pa if below else pb
+                s = runs[q, 1]
+                e = runs[q, 2]
+                if s > ue:          # a new range
+                    us = s
+                    ue = s - 1
+                    uoff = m
+                for i in range(ue + 1, e + 1):
+                    xs[m] = xf[i]
+                    ys[m] = yf[r]
+                    m += 1
+                if e > ue:
+                    ue = e
+                if below:
+                    offs[q, 1] = uoff + (s - us)
+                    pa += 1
+                else:
+                    offs[q, 0] = uoff + (s - us)
+                    pb += 1
+            a0 = b0
+            a1 = b1
+            b0 = b1
+    else:
+        for q in range(nrun):
+            j = runs[q, 0]
+            s = runs[q, 1]
+            e = runs[q, 2]
+            for i in range(s, e + 1):
+                xlist[mx] = j * w + i
+                xs[mx] = xf[i]
+                ys[mx] = yc[j]
+                mx += 1
+            for r in range(j, j + 2):
+                for i in range(s, e):
+                    if ay[r, i] != ay[r, i]:
+                        ay[r, i] = 0.0
+                        ylist[my] = r * nx + i
+                        xs2[my] = xc[i]
+                        ys2[my] = yf[r]
+                        my += 1
     return mx, my, m
 
 
 @njit(cache=True)
-def scatter_psi(values, m, clist, psi, lo, hi, count, lev, ax, ay, hx, half, dx, dy, kx, ky):
-    """Courant numbers on the faces of level ``lev`` from the stream function ``values`` at the listed corners.
+def scatter_psi(values, runs, nrun, offs, ax, ay, hx, half, dx, dy, kx, ky):
+    """Courant numbers on the faces of the runs from the stream function ``values`` at their corners.
 
     ``u = (psi[j + 1, i] - psi[j, i]) / dy``, ``v = -(psi[j, i + 1] - psi[j, i]) / dx``
     (:meth:`trackbench.flows.VelocityField.face_velocities`), then ``a = u kx`` with ``kx = dt / dx``
-    (and ``v ky``), and ``hx = 0.5 a`` for Strang's half sweeps. Walks the runs, so that the rows
-    are read and written in order (a y face shared by two rows is written twice, alike).
+    (and ``v ky``), and ``hx = 0.5 a`` for Strang's half sweeps; the corners of run ``q`` are
+    ``values[offs[q, 0]:]`` (bottom row) and ``values[offs[q, 1]:]`` (top row), from ``s`` on (:func:`gather`).
+    A y face shared by two rows of cells is written twice, alike.
     """
-    ny = ax.shape[0]
-    nx = ay.shape[1]
-    w = nx + 1
-    for q in range(m):
-        psi[clist[q]] = values[q]
-    for j in range(ny):
-        for k in range(count[lev, j]):
-            s = lo[lev, j, k]
-            e = hi[lev, j, k]
+    for q in range(nrun):
+        j = runs[q, 0]
+        s = runs[q, 1]
+        e = runs[q, 2]
+        ob = offs[q, 0] - s
+        ot = offs[q, 1] - s
+        for i in range(s, e + 1):
+            u = (values[ot + i] - values[ob + i]) / dy
+            ax[j, i] = u * kx
+        if half:
             for i in range(s, e + 1):
-                u = (psi[(j + 1) * w + i] - psi[j * w + i]) / dy
-                ax[j, i] = u * kx
-            if half:
-                for i in range(s, e + 1):
-                    hx[j, i] = 0.5 * ax[j, i]
-            for r in range(j, j + 2):
-                for i in range(s, e):
-                    v = -(psi[r * w + i + 1] - psi[r * w + i]) / dx
-                    ay[r, i] = v * ky
+                hx[j, i] = 0.5 * ax[j, i]
+        for i in range(s, e):
+            v = -(values[ob + i + 1] - values[ob + i]) / dx
+            ay[j, i] = v * ky
+        for i in range(s, e):
+            v = -(values[ot + i + 1] - values[ot + i]) / dx
+            ay[j + 1, i] = v * ky
 
 
 @njit(cache=True)
@@ -195,22 +228,23 @@ class BandCourant:
         self.ax = np.full((ny, nx + 1), np.nan)
         self.ay = np.full((ny + 1, nx), np.nan)
         self.hx = np.full((ny, nx + 1), np.nan) if half else self.ax
-        self.psi = np.full((ny + 1) * (nx + 1), np.nan)
         self.prev = np.zeros(1, dtype=np.int64)
         self.runs = np.zeros((0, 3), dtype=np.int64)
+        self.offs = np.zeros((0, 2), dtype=np.int64)
         self._size = 0
         self.points = 0  # evaluation points of the last step (for the benchmark's record)
 
     def _grow(self, nrun, size):
         if nrun > len(self.runs):
-            runs = np.zeros((max(nrun, 2 * len(self.runs), 64), 3), dtype=np.int64)
+            rows = max(nrun, 2 * len(self.runs), 64)
+            runs = np.zeros((rows, 3), dtype=np.int64)
             runs[:len(self.runs)] = self.runs     # the previous call's runs are still to be reset
             self.runs = runs
+            self.offs = np.zeros((rows, 2), dtype=np.int64)
         if size > self._size:
             size = max(size, 2 * self._size, 1024)
             self.xlist = np.zeros(size, dtype=np.int64)
             self.ylist = np.zeros(2 * size, dtype=np.int64)
-            self.clist = np.zeros(2 * size, dtype=np.int64)
             self.xs, self.ys, self.xs2, self.ys2 = (np.zeros(2 * size) for _ in range(4))
             self._size = size
 
@@ -227,19 +261,20 @@ class BandCourant:
         if nrun > len(self.runs) or need > self._size:
             self._grow(nrun, need)
         corners = flow.has_stream_function
-        args = (act.lo, act.hi, act.count, level, self.ax, self.ay, self.hx, self.half, self.psi, self.runs,
-                self.prev, self.clist, self.xlist, self.ylist)
+        args = (act.lo, act.hi, act.count, level, self.ax, self.ay, self.hx, self.half, self.runs, self.prev,
+                self.offs, self.xlist, self.ylist)
         grid = (g.x_faces, g.y_faces, g.x, g.y, self.xs, self.ys, self.xs2, self.ys2)
         mx, my, m = gather(*args, corners, *grid)
         kx, ky = dt / g.dx, dt / g.dy
         if corners:
             values = flow.stream_function(self.xs[:m], self.ys[:m], t)
             if values is not None:
-                values = np.broadcast_to(values, (m,))
+                if not (type(values) is np.ndarray and values.shape == (m,)):
+                    values = np.broadcast_to(values, (m,))
                 if values.dtype != np.float64:
                     return None
-                scatter_psi(values, m, self.clist, self.psi, act.lo, act.hi, act.count, level, self.ax, self.ay,
-                            self.hx, self.half, g.dx, g.dy, kx, ky)
+                scatter_psi(values, self.runs, nrun, self.offs, self.ax, self.ay, self.hx, self.half, g.dx, g.dy,
+                            kx, ky)
                 self.points = m
                 return self.ax, self.ay, (self.hx if self.half else None)
             # A stream function that answers None: face_velocities falls back to the velocity.
