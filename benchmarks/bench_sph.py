@@ -129,9 +129,15 @@ SCENE_BASE = {"dam-break": 800, "still-tank": 400, "droplet-paper": 556, "drople
               "droplet-physical": 556}
 
 
-def _prepare(scene, particles, state, config, T=1.0):
+def _prepare(scene, particles, state, config, T=1.0, state_dir=None, extra=None):
     """A Simulation and leapfrog of ``scene`` at about ``particles`` fluid particles, in the
-    given state (see :func:`measure`); returns (sim, lf, dt, refine, compile_s)."""
+    given state (see :func:`measure`); returns (sim, lf, dt, refine, compile_s).
+
+    ``state_dir``: a folder where the developed state (the last frame of the run to ``T``: x, y,
+    u, v as the dataset stores them, float32, and rho) is saved as
+    ``{scene}-{config}-r{refine}-T{T}.npz`` and loaded from on later calls, so that the expensive
+    run to T = 1 at 1e5 particles is made once.  ``extra``: parameter overrides of the timed
+    simulation only (e.g. ``neighbour_skin``), not of the run that makes the developed state."""
     from trackbench.sph import scenes
     from trackbench.sph.integrate import Leapfrog
     from trackbench.sph.solver import Simulation, run_scene
@@ -147,7 +153,7 @@ def _prepare(scene, particles, state, config, T=1.0):
         raise ValueError(f"particles must be >= 1, got {particles!r}")
     refine = max(1, int(round(np.sqrt(particles / SCENE_BASE[scene]))))
     sc = scenes.get_scene(scene, refine=refine, **over)
-    sim = Simulation(sc)
+    sim = Simulation(scenes.get_scene(scene, refine=refine, **dict(over, **(extra or {}))))
     compile_s = None
     if state == "developed":
         if sc.info.get("kind") == "droplet":
@@ -155,10 +161,22 @@ def _prepare(scene, particles, state, config, T=1.0):
         else:
             L = sc.info.get("L", sc.info.get("H", 0.1))
             t_end = float(T / np.sqrt(2 * sc.params.g / L))
-        ds = run_scene(scenes.get_scene(scene, refine=refine, t_end=t_end, output_every=t_end,
-                                        **over), detect_every_output=False)
-        # the first rate evaluation (numba compile or cache load) happened in that run
-        compile_s = float(ds.attrs["compile_s"])
+        path = (os.path.join(state_dir, f"{scene}-{config}-r{refine}-T{T:g}.npz")
+                if state_dir else None)
+        if path and os.path.exists(path):
+            import xarray as xr
+            st = np.load(path)
+            ds = xr.Dataset({k: (("time", "particle"), st[k][None]) for k in ("x", "y", "u", "v", "rho")})
+        else:
+            ds = run_scene(scenes.get_scene(scene, refine=refine, t_end=t_end, output_every=t_end,
+                                            **over), detect_every_output=False)
+            # the first rate evaluation (numba compile or cache load) happened in that run
+            compile_s = float(ds.attrs["compile_s"])
+            if path:
+                os.makedirs(state_dir, exist_ok=True)
+                np.savez(path, status=ds.attrs["status"], steps=ds.attrs["steps"],
+                         runtime_s=ds.attrs["runtime_s"],
+                         **{k: ds[k].values[-1] for k in ("x", "y", "u", "v", "rho")})
         sim.load_frame(ds, -1)
         sim.reorder()
     lf = Leapfrog(sim.rates)

@@ -27,6 +27,7 @@ LIMITS = {
     # physical configuration (Adami et al. 2012 walls, Skillen et al. 2013 shifting use 1-6)
     "wall_layers": (1, 8, False), "st_adhesion": (0.0, 1.0, False), "shift": (0.0, 10.0, False),
     "shift_max": (0.0, 0.5, True), "shift_surface": (0.0, 1.0, True),
+    "neighbour_skin": (0.0, 2.0, False),
 }
 #: Fields a scene sets from its own geometry: not settable from the command line.
 NOT_SETTABLE = {"dx": "the particle spacing follows the scene's resolution; use --refine"}
@@ -107,6 +108,7 @@ class SPHParams:
     output_every: float = 5.0e-4
     # performance (results change only by round-off)
     reorder_every: int = 50        # steps between cell sorts of the particle arrays; 0 = never
+    neighbour_skin: float = 0.5    # Verlet list skin / h (sph.verlet); 0 = cell list every evaluation
 
     @property
     def h(self):

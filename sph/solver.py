@@ -22,6 +22,7 @@ from .adami import dummy_particles, wall_state
 from .rates import (compute_rates, assemble, assemble_dummies, state_check, N_POWER, NS, NA,
                     P_VISC, P_ST, P_IMAGE, P_TENSILE, P_DELTA, P_AV)
 from .shifting import shift_particles
+from . import verlet
 
 
 from trackbench.nonfinite import NonFiniteState
@@ -89,6 +90,8 @@ class Simulation:
         self.ids = np.arange(self.nf)        # original index of the particle now stored at k
         self.n_reorders = 0
         self._bufs = None
+        self._nl = None                      # Verlet list state (sph.verlet), see _verlet_list
+        self.n_list_builds = 0
 
     # ------------------------------------------------------------------ physics
     def _assemble(self, x, y, u, v, rho):
@@ -134,6 +137,77 @@ class Simulation:
                              uw, vw, rw, pw, sw, self.m_dummy, *bufs)
         return tuple(b[:n] for b in bufs)
 
+    def _verlet_list(self, x, y):
+        """The Verlet list (:mod:`sph.verlet`) valid for positions (x, y): the stored one while
+        no fluid particle has moved more than skin / 2 since its build, else a new one.
+
+        Returns a dict: ``S`` (particle records of the layout: fluid, then the potential images
+        and the Lennard-Jones wall particles, or the Adami dummies), ``start``, ``nbr`` and, for
+        paper walls, the potential images ``src, wa, wb``."""
+        p, nf, h = self.p, self.nf, self.h
+        skin = p.neighbour_skin * h
+        nl = self._nl
+        if nl is not None and 4.0 * verlet.max_displacement2(x, y, nl["xb"], nl["yb"]) <= skin * skin:
+            return nl
+        walls = self.scene.walls
+        nl = dict(xb=x.copy(), yb=y.copy())
+        z = np.zeros(0, np.int64)
+        src = wa = wb = z
+        if self.adami:
+            nb = self.dwx.size
+            kinds = [np.full(nb, 3)]
+        else:
+            if p.images and walls:
+                # margin a little over skin / 2 so that round-off cannot drop an image
+                src, wa, wb = verlet.potential_images(walls, x, y, 2.0 * h, 0.5 * skin * (1.0 + 1e-9) + 1e-12 * h)
+            kinds = [np.ones(src.size, np.int64), np.full(self.wx.size, 2)]
+            nb = src.size + self.wx.size
+        n = nf + nb
+        S = np.empty((n, verlet.NS))
+        verlet.fill_fluid(S, x, y, self.u, self.v, self.rho, self.p_eos, self.dp, self.m)
+        if self.adami:
+            S[nf:, verlet.SX] = self.dwx
+            S[nf:, verlet.SY] = self.dwy
+        else:
+            nl["walls"] = tuple(np.array([getattr(w, k) for w in walls], float)
+                                for k in ("axis", "pos", "lo", "hi", "side")) if walls else (np.zeros(0),) * 5
+            verlet.fill_images(S, nf, src, wa, wb, *nl["walls"], 2.0 * h, p.image_velocity == "mirror",
+                               x, y, self.u, self.v, self.rho, self.p_eos, self.dp, self.m)
+            verlet.fill_static(S, nf + src.size, self.wx, self.wy, p.rho0, self.m_wall, 2.0)
+        kind = np.concatenate([np.zeros(nf, np.int64)] + kinds)
+        keep = p.delta > 0 and p.delta_form == "antuono"
+        start, nbr = verlet.build_list(S[:, verlet.SX].copy(), S[:, verlet.SY].copy(), kind,
+                                       2.0 * h + skin * (1.0 + 1e-9), keep)
+        nl.update(S=S, start=start, nbr=nbr, src=src, wa=wa, wb=wb, n=n,
+                  start2=np.empty_like(start), nbr2=np.empty_like(nbr))
+        self._nl = nl
+        self.n_list_builds += 1
+        return nl
+
+    def _rates_verlet(self, x, y, u, v, rho, ax, ay, dr):
+        """The rates on the Verlet list (same physics as :func:`sph.rates.compute_rates`)."""
+        p, nf, h = self.p, self.nf, self.h
+        nl = self._verlet_list(x, y)
+        S = nl["S"]
+        verlet.fill_fluid(S, x, y, u, v, rho, self.p_eos, self.dp, self.m)
+        self.n_images = 0
+        if not self.adami and nl["src"].size:
+            self.n_images = verlet.fill_images(S, nf, nl["src"], nl["wa"], nl["wb"], *nl["walls"], 2.0 * h,
+                                               p.image_velocity == "mirror", x, y, u, v, rho, self.p_eos,
+                                               self.dp, self.m)
+        # the pairs within 2h now, used by every pair pass of this evaluation
+        start, nbr = nl["start2"], nl["nbr2"]
+        verlet.compact_list(S, nl["n"], nl["start"], nl["nbr"], 2.0 * h, start, nbr)
+        if self.adami:
+            pw, rw, uw, vw, sw = self.dstate
+            self.n_dummy_active = verlet.wall_state_list(S, nf, start, nbr, h, 0.0, -p.g, p.rho0, self.b,
+                                                         p.gamma, p.p_atm, self.m_dummy, pw, rw, uw, vw, sw)
+            self.n_images = self.n_dummy_active
+        verlet.rates_list(S, nl["n"], nf, start, nbr, h, p.c0, p.alpha, p.beta, p.phi_factor, p.mu, p.wall_d,
+                          p.wall_r0_factor * p.dx, p.wall_n1, p.wall_n2, p.delta, p.tensile_eps, p.dx,
+                          ax, ay, dr, self.rho_sum, self.gcx, self.gcy, self.power, self.stats,
+                          1 if p.delta_form == "antuono" else 0, self.st_pair, p.st_adhesion)
+
     def rates(self, x, y, u, v, rho):
         p, nf = self.p, self.nf
         code = state_check(x, y, rho)
@@ -146,15 +220,18 @@ class Simulation:
             # paper eq. 6 read as a boundary condition: the surface particles' pressure is
             # p0 + sigma kappa (their EOS pressure is replaced; the support still gets the increment)
             self.p_eos[self.is_surface] = p.p_atm
-        X, Y, U, V, R, P, DP, M, K = self._assemble(x, y, u, v, rho)
         ax = np.empty(nf)
         ay = np.empty(nf)
         dr = np.empty(nf)
-        compute_rates(X, Y, U, V, R, P, DP, M, K, nf, self.h, p.c0, p.alpha, p.beta,
-                      p.phi_factor, p.mu, p.wall_d, p.wall_r0_factor * p.dx, p.wall_n1, p.wall_n2,
-                      p.delta, p.tensile_eps, p.dx, ax, ay, dr, self.rho_sum, self.gcx, self.gcy,
-                      self.power, self.stats, 0, 1 if p.delta_form == "antuono" else 0,
-                      self._work, self.st_pair, p.st_adhesion)
+        if p.neighbour_skin > 0:
+            self._rates_verlet(x, y, u, v, rho, ax, ay, dr)
+        else:
+            X, Y, U, V, R, P, DP, M, K = self._assemble(x, y, u, v, rho)
+            compute_rates(X, Y, U, V, R, P, DP, M, K, nf, self.h, p.c0, p.alpha, p.beta,
+                          p.phi_factor, p.mu, p.wall_d, p.wall_r0_factor * p.dx, p.wall_n1, p.wall_n2,
+                          p.delta, p.tensile_eps, p.dx, ax, ay, dr, self.rho_sum, self.gcx, self.gcy,
+                          self.power, self.stats, 0, 1 if p.delta_form == "antuono" else 0,
+                          self._work, self.st_pair, p.st_adhesion)
         ay -= p.g
         p_csf = 0.0
         if self.st_on and p.st_model == "csf":
@@ -202,6 +279,7 @@ class Simulation:
         for name in self._PER_PARTICLE:
             a = getattr(self, name)
             a[:] = a[perm]
+        self._nl = None                      # the Verlet list is by storage index
         self.csf = (self.csf[0][perm], self.csf[1][perm])
         if lf is not None:
             lf.permute(perm)
@@ -278,6 +356,7 @@ class Simulation:
         (so that rho_sum and the colour gradient are current)."""
         self.m[:] = self.m[np.argsort(self.ids)]     # back to the original order
         self.ids[:] = np.arange(self.nf)
+        self._nl = None
         for name in ("x", "y", "u", "v", "rho"):
             getattr(self, name)[:] = ds[name].values[k]
         self.rates(self.x, self.y, self.u, self.v, self.rho)
@@ -505,7 +584,7 @@ def run_scene(scene, progress=False, max_wall_s=None, detect_every_output=True):
                  h=sim.h, b_tait=sim.b, n_fluid=sim.nf,
                  n_wall=int(sim.dwx.size if sim.adami else scene.wall_x.size),
                  runtime_s=runtime, compile_s=compile_s, steps=steps, status=status,
-                 n_reorders=sim.n_reorders,
+                 n_reorders=sim.n_reorders, n_list_builds=sim.n_list_builds,
                  t_reached=t, particle_steps_per_s=sim.nf * steps / max(runtime, 1e-12),
                  total_s=time.perf_counter() - t0_wall)
     for k, v in scene.info.items():
