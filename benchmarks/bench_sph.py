@@ -36,6 +36,13 @@ the run loop's per-step work without outputs, interleaved):
     NUMBA_NUM_THREADS=1 python -m benchmarks.bench_sph --droplet-cost results/sph_bench_droplet.json
     NUMBA_NUM_THREADS=1 python -m benchmarks.bench_sph --dambreak-cost results/sph_bench_dambreak.json
 
+Verlet list (:mod:`sph.verlet`) against the per-evaluation cell list, developed dam break at 1e4
+and 1e5 particles, paper and default configuration, interleaved (the developed states are made
+once and kept in --state-dir):
+
+    NUMBA_NUM_THREADS=1 python -m benchmarks.bench_sph --verlet-speed results/sph_bench_speed.json \
+        --state-dir /tmp/sph_states
+
 Peer figures on this kind of machine (shared reference file): PySPH 0.87 M fluid particle-steps/s
 serial (dam_break_2d), a prototype 1.2-1.8 M.
 """
@@ -252,32 +259,75 @@ def measure(scene="dam-break", particles=10_000, state="lattice", config="defaul
                 threads=int(os.environ.get("NUMBA_NUM_THREADS", "0") or 0))
 
 
-def side_by_side(specs, rounds=5, steps=None):
-    """Interleaved timings of several (scene, particles, state, config) set-ups: one timing of
-    each in turn per round, so that they see the same machine load.  Returns one row per spec
-    with the per-round times, best and median particle-steps/s, and the per-round cost ratio
-    (time per particle-step) against the first spec."""
+def side_by_side(specs, rounds=5, steps=None, state_dir=None):
+    """Interleaved timings of several (scene, particles, state, config[, overrides]) set-ups: one
+    timing of each in turn per round, so that they see the same machine load.  Returns one row
+    per spec with the per-round times (wall clock, and the CPU time of this thread, which the
+    other jobs of a shared machine inflate less), best and median particle-steps/s, the first
+    rate evaluation (``compile_s``: numba compile or cache load) and the per-round cost ratio
+    (time per particle-step) against the first spec.  ``state_dir``: see :func:`_prepare`."""
     runs = []
     for spec in specs:
-        sim, lf, dt, refine, compile_s = _prepare(*spec)
+        scene, particles, state, config = spec[:4]
+        extra = spec[4] if len(spec) > 4 else None
+        sim, lf, dt, refine, compile_s = _prepare(scene, particles, state, config, 1.0, state_dir, extra)
         n = steps or max(4, int(round(2.4e5 / sim.nf)))
-        runs.append([sim, lf, dt, n, _advance(sim, lf, dt, 1), []])
+        runs.append([sim, lf, dt, n, _advance(sim, lf, dt, 1), [], [], compile_s])
     for _ in range(rounds):
         for r in runs:
             t0 = time.perf_counter()
+            c0 = time.thread_time()
             r[4] = _advance(r[0], r[1], r[2], r[3], r[4])
+            r[6].append(time.thread_time() - c0)
             r[5].append(time.perf_counter() - t0)
     rows = []
-    for spec, (sim, _, _, n, _, t) in zip(specs, runs):
+    for spec, (sim, _, _, n, _, t, c, compile_s) in zip(specs, runs):
         rows.append(dict(scene=spec[0], particles=int(sim.nf), state=spec[2], config=spec[3],
-                         steps=n, seconds=t, best_particle_steps_per_s=sim.nf * n / min(t),
-                         median_particle_steps_per_s=sim.nf * n / statistics.median(t)))
+                         overrides=dict(spec[4]) if len(spec) > 4 else {},
+                         steps=n, seconds=t, cpu_seconds=c, compile_s=compile_s,
+                         n_list_builds=int(sim.n_list_builds),
+                         best_particle_steps_per_s=sim.nf * n / min(t),
+                         median_particle_steps_per_s=sim.nf * n / statistics.median(t),
+                         best_cpu_particle_steps_per_s=sim.nf * n / min(c),
+                         median_cpu_particle_steps_per_s=sim.nf * n / statistics.median(c)))
     base = rows[0]
     for r in rows:
         r["cost_ratio_per_round"] = [(a / (r["particles"] * r["steps"]))
                                      / (b / (base["particles"] * base["steps"]))
                                      for a, b in zip(r["seconds"], base["seconds"])]
     return rows
+
+
+def verlet_speed(sizes=(12800, 96800), configs=("paper", "default"), rounds=7, steps=40,
+                 state_dir=None):
+    """Verlet list (the default ``neighbour_skin``) against the per-evaluation cell list
+    (``neighbour_skin = 0``, the reference path) on the developed dam break (T = 1), side by
+    side in this process: for each size and configuration the two paths are timed in turn,
+    ``rounds`` times, ``steps`` steps each (the run loop's per-step work, :func:`_advance`).
+    Returns one dict per (size, configuration) with both rows of :func:`side_by_side` and the
+    per-round speed-up (reference time / list time, wall clock and CPU)."""
+    from trackbench.sph.params import SPHParams
+    skin = SPHParams.neighbour_skin
+    out = []
+    for n in sizes:
+        for cfg in configs:
+            specs = [("dam-break", n, "developed", cfg, dict(neighbour_skin=0.0)),
+                     ("dam-break", n, "developed", cfg, dict(neighbour_skin=skin))]
+            ref, new = side_by_side(specs, rounds=rounds, steps=steps, state_dir=state_dir)
+            sp = [a / b for a, b in zip(ref["seconds"], new["seconds"])]
+            spc = [a / b for a, b in zip(ref["cpu_seconds"], new["cpu_seconds"])]
+            out.append(dict(particles=ref["particles"], config=cfg, skin_over_h=skin, cell_list=ref,
+                            verlet=new, speedup_per_round=sp, speedup_median=statistics.median(sp),
+                            speedup_cpu_per_round=spc, speedup_cpu_median=statistics.median(spc)))
+            m = 1e-6
+            print(f"N = {ref['particles']:6d} {cfg:8s} cell list {ref['median_particle_steps_per_s'] * m:.2f} M "
+                  f"(best {ref['best_particle_steps_per_s'] * m:.2f}), "
+                  f"Verlet {new['median_particle_steps_per_s'] * m:.2f} M "
+                  f"(best {new['best_particle_steps_per_s'] * m:.2f}) particle-steps/s; speed-up per round "
+                  f"median {statistics.median(sp):.2f} (CPU time {statistics.median(spc):.2f}); CPU-time "
+                  f"throughput {ref['median_cpu_particle_steps_per_s'] * m:.2f} -> "
+                  f"{new['median_cpu_particle_steps_per_s'] * m:.2f} M", flush=True)
+    return out
 
 
 def bench(refine, steps, repeats=7):
@@ -465,6 +515,11 @@ def main(argv=None):
     ap.add_argument("--dambreak-cost", metavar="JSON",
                     help="dam break at 12 800 particles, developed (T = 1): physical vs paper "
                          "configuration, and the paper's lattice start, interleaved; writes JSON")
+    ap.add_argument("--verlet-speed", metavar="JSON",
+                    help="Verlet list vs per-evaluation cell list, developed dam break (T = 1), "
+                         "paper and default configuration, interleaved; writes JSON")
+    ap.add_argument("--sizes", default="12800,96800", help="particle counts for --verlet-speed")
+    ap.add_argument("--state-dir", help="folder for the developed states (made once, then loaded)")
     ap.add_argument("--particles", type=int, default=2220)
     ap.add_argument("--ab-rounds", type=int, default=6)
     ap.add_argument("--ab-configs", default="all", help="comma list of lattice4,lattice11,mixed4,"
@@ -473,6 +528,19 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if a.ab:
         ab(a.ab, a.ab_rounds, a.ab_csv, a.ab_configs)
+        return 0
+    if a.verlet_speed:
+        load0 = os.getloadavg()
+        cal0 = calibrate()
+        rows = verlet_speed(tuple(int(n) for n in a.sizes.split(",")), rounds=a.repeats,
+                            steps=a.steps, state_dir=a.state_dir)
+        cal1 = calibrate()
+        write_json(dict(command="NUMBA_NUM_THREADS=1 python -m benchmarks.bench_sph --verlet-speed "
+                                + a.verlet_speed + f" --sizes {a.sizes} --steps {a.steps} --repeats {a.repeats}"
+                                + (f" --state-dir {a.state_dir}" if a.state_dir else ""),
+                        rows=rows, load_before=load0, load_after=os.getloadavg(),
+                        calibration_cell_updates_per_s=[cal0, cal1],
+                        numba_threads=os.environ.get("NUMBA_NUM_THREADS")), a.verlet_speed)
         return 0
     if a.droplet_cost or a.dambreak_cost:
         if a.droplet_cost:
