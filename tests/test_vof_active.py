@@ -179,7 +179,13 @@ def test_every_active_tracker_declares_the_faces_it_reads():
         assert cls.courant_level is not None and 1 <= cls.courant_level <= cls.active_levels, name
 
 
-@pytest.mark.parametrize("field", [Swirl, SwirlVelocity])
+def SwirlSeparable():
+    """The same field declared separable (``a(t) u_s``, cos(pi t) times the steady vortex): the band
+    path scales the steady Courant numbers on the band's faces only."""
+    return flows.SingleVortex(1.0)
+
+
+@pytest.mark.parametrize("field", [Swirl, SwirlVelocity, SwirlSeparable])
 @pytest.mark.parametrize("name,params", BAND_CASES)
 def test_band_evaluation_equals_the_whole_grid_bitwise(name, params, field):
     n = 48
@@ -192,10 +198,17 @@ def test_band_evaluation_equals_the_whole_grid_bitwise(name, params, field):
         assert np.array_equal(full.c, off.c) and np.array_equal(full.c, band.c), f"fields differ at step {k + 1}"
     # The band path ran, on fewer points than the grid has (without the clip's snap the round-off
     # residues spread until every cell is active); the switch turned it off.
-    whole = (n + 1) ** 2 if flow.has_stream_function else 2 * n * (n + 1)   # corners, or faces
-    assert off._band is None and 0 < band._band.points <= whole
-    if params.get("clip", True):
-        assert band._band.points < whole / 2
+    assert off._band is None and band._band is not None
+    if flow.separable() is not None:
+        # Scaled from the steady part: no point evaluated, only the band's faces written.
+        assert band._band.points == 0 and band._band.prev[0] > 0
+        if params.get("clip", True):
+            assert np.isnan(band._band.ax).sum() > band._band.ax.size / 2
+    else:
+        whole = (n + 1) ** 2 if flow.has_stream_function else 2 * n * (n + 1)   # corners, or faces
+        assert 0 < band._band.points <= whole
+        if params.get("clip", True):
+            assert band._band.points < whole / 2
     assert full.diagnostics()["outflow_volume"] == band.diagnostics()["outflow_volume"]
 
 
@@ -254,11 +267,16 @@ def test_declared_fields_keep_their_own_paths():
             return super().stream_function(x, y, t).astype(np.float32)
 
     grid = flows.Grid.square(24)
-    for flow in (flows.SingleVortex(8.0), flows.DeformingVortex(), flows.ReversingShear(1.0), OwnFaces()):
+    for flow in (flows.DeformingVortex(), flows.ReversingShear(1.0), OwnFaces()):
         trk = get_tracker("youngs")(grid)
         trk.initialize(flows.Circle((0.5, 0.7), 0.2))
         trk.advance(flow, 0.0, 0.01)
         assert trk._band is None, flow
+    # A separable field takes the band too, scaling its steady part there (no point evaluated).
+    trk = get_tracker("youngs")(grid)
+    trk.initialize(flows.Circle((0.5, 0.7), 0.2))
+    trk.advance(flows.SingleVortex(8.0), 0.0, 0.01)
+    assert trk._band is not None and trk._band.points == 0
     # A stream function of another dtype than float64 (whose differences the whole grid takes in that
     # dtype) is evaluated on the whole grid from then on: the same field.
     full, _, band = _band_triple("youngs", 24, flows.Circle((0.5, 0.7), 0.2))

@@ -61,6 +61,53 @@ def capacity(lo, hi, count, lev):
 
 
 @njit(cache=True)
+def reset_and_record(lo, hi, count, lev, ax, ay, hx, half, runs, prev):
+    """Set the faces of the previous call's runs ``runs[:prev[0]]`` back to NaN and record level
+    ``lev``'s runs in their place (``(j, s, e)``: row ``j``, cells ``s <= i < e``); returns their number."""
+    for q in range(prev[0]):
+        j = runs[q, 0]
+        s = runs[q, 1]
+        e = runs[q, 2]
+        for i in range(s, e + 1):
+            ax[j, i] = np.nan
+        if half:
+            for i in range(s, e + 1):
+                hx[j, i] = np.nan
+        for i in range(s, e):
+            ay[j, i] = np.nan
+            ay[j + 1, i] = np.nan
+    nrun = 0
+    for j in range(ax.shape[0]):
+        for k in range(count[lev, j]):
+            runs[nrun, 0] = j
+            runs[nrun, 1] = lo[lev, j, k]
+            runs[nrun, 2] = hi[lev, j, k]
+            nrun += 1
+    prev[0] = nrun
+    return nrun
+
+
+@njit(cache=True)
+def scale_steady(lo, hi, count, lev, ax, ay, hx, half, runs, prev, su, sv, a):
+    """A separable field's Courant numbers ``a su``, ``a sv`` (``hx = 0.5 a su``) on the faces of
+    level ``lev``'s runs only, after resetting the previous call's (:func:`reset_and_record`):
+    elementwise the products of the whole grid's ``np.multiply(su, a)``."""
+    nrun = reset_and_record(lo, hi, count, lev, ax, ay, hx, half, runs, prev)
+    for q in range(nrun):
+        j = runs[q, 0]
+        s = runs[q, 1]
+        e = runs[q, 2]
+        for i in range(s, e + 1):
+            ax[j, i] = su[j, i] * a
+        if half:
+            for i in range(s, e + 1):
+                hx[j, i] = 0.5 * ax[j, i]
+        for i in range(s, e):
+            ay[j, i] = sv[j, i] * a
+            ay[j + 1, i] = sv[j + 1, i] * a
+
+
+@njit(cache=True)
 def gather(lo, hi, count, lev, ax, ay, hx, half, runs, prev, offs, xlist, ylist, corners, xf, yf, xc, yc,
            xs, ys, xs2, ys2):
     """Reset the previous call's faces, record this call's runs and list its evaluation points;
@@ -84,26 +131,7 @@ def gather(lo, hi, count, lev, ax, ay, hx, half, runs, prev, offs, xlist, ylist,
     ny = ax.shape[0]
     nx = ay.shape[1]
     w = nx + 1
-    for q in range(prev[0]):
-        j = runs[q, 0]
-        s = runs[q, 1]
-        e = runs[q, 2]
-        for i in range(s, e + 1):
-            ax[j, i] = np.nan
-        if half:
-            for i in range(s, e + 1):
-                hx[j, i] = np.nan
-        for i in range(s, e):
-            ay[j, i] = np.nan
-            ay[j + 1, i] = np.nan
-    nrun = 0
-    for j in range(ny):
-        for k in range(count[lev, j]):
-            runs[nrun, 0] = j
-            runs[nrun, 1] = lo[lev, j, k]
-            runs[nrun, 2] = hi[lev, j, k]
-            nrun += 1
-    prev[0] = nrun
+    nrun = reset_and_record(lo, hi, count, lev, ax, ay, hx, half, runs, prev)
     mx = 0
     my = 0
     m = 0
@@ -247,6 +275,18 @@ class BandCourant:
             self.ylist = np.zeros(2 * size, dtype=np.int64)
             self.xs, self.ys, self.xs2, self.ys2 = (np.zeros(2 * size) for _ in range(4))
             self._size = size
+
+    def scale(self, su, sv, a, act, level):
+        """``(ax, ay, hx)`` of a separable field ``a(t) u_s``: the steady Courant numbers ``su``,
+        ``sv`` (whole grid, computed once) times ``a`` on the faces of ``act``'s level ``level``
+        only; NaN on every other face (the same guard as :meth:`evaluate`)."""
+        nrun, _ = capacity(act.lo, act.hi, act.count, level)
+        if nrun > len(self.runs):
+            self._grow(nrun, 0)
+        scale_steady(act.lo, act.hi, act.count, level, self.ax, self.ay, self.hx, self.half, self.runs, self.prev,
+                     su, sv, a)
+        self.points = 0
+        return self.ax, self.ay, (self.hx if self.half else None)
 
     def evaluate(self, flow, t, dt, act, level):
         """``(ax, ay, hx)`` at time ``t`` on the faces of the cells of ``act``'s level ``level``

@@ -43,7 +43,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from trackbench.flows import cell_fractions
+from trackbench.flows import VelocityField, cell_fractions
 
 from ..base import Parameter, Tracker
 from .active import (SNAP, ActiveSet, apply_fluxes_on, clip_cell, clip_on, donor_fluxes_on,  # noqa: F401
@@ -198,14 +198,8 @@ class SplitVOF(Tracker):
         sep = flow.separable()
         if sep is not None:
             steady, amplitude = sep
-            skey = (id(steady), dt)
-            if getattr(self, "_steady_key", None) != skey:
-                u, v = steady.face_velocities(self.grid)
-                self._steady_courant = (u * (dt / self.grid.dx), v * (dt / self.grid.dy))
-                self._steady_key = skey
-                self._steady_ref = steady  # keeps id(steady) from being reused
+            su, sv = self.steady_courant(steady, dt)
             a = float(amplitude(t))
-            su, sv = self._steady_courant
             # Two buffer pairs used in turn: no allocation per step, and the previous step's
             # arrays stay intact (a new array identity each step, as a fresh evaluation gives).
             pairs = self.__dict__.setdefault("_scaled", [])
@@ -222,19 +216,41 @@ class SplitVOF(Tracker):
         self._faces_key = key
         return self._courant
 
+    def steady_courant(self, steady, dt):
+        """Face Courant numbers of a separable field's steady part, computed once per (field, dt)."""
+        skey = (id(steady), dt)
+        if getattr(self, "_steady_key", None) != skey:
+            u, v = steady.face_velocities(self.grid)
+            self._steady_courant = (u * (dt / self.grid.dx), v * (dt / self.grid.dy))
+            self._steady_key = skey
+            self._steady_ref = steady  # keeps id(steady) from being reused
+        return self._steady_courant
+
     def band_courant(self, flow, t, dt):
-        """``(ax, ay, hx)`` of an undeclared field on the faces the sweeps of this step read, or None.
+        """``(ax, ay, hx)`` of an undeclared or separable field on the faces the sweeps of this step
+        read, or None.
 
         Only in active mode, with ``band_velocity`` on, ``courant_level`` declared and the field
-        :func:`trackers.vof.band_courant.undeclared`; ``hx = 0.5 ax`` for Strang's half sweeps
-        (None otherwise). Every other face holds NaN (trackers/vof/band_courant.py), so the arrays
-        serve this step's sweeps only; :meth:`face_courant` gives the whole grid.
+        :func:`trackers.vof.band_courant.undeclared` (evaluated there) or separable with a new
+        amplitude at every step (its steady part's Courant numbers scaled there); ``hx = 0.5 ax``
+        for Strang's half sweeps (None otherwise). Every other face holds NaN
+        (trackers/vof/band_courant.py), so the arrays serve this step's sweeps only;
+        :meth:`face_courant` gives the whole grid.
         """
-        if (self.active is None or not self.band_velocity or self.courant_level is None
-                or not undeclared(flow) or flow is getattr(self, "_band_refused", None)):
+        if self.active is None or not self.band_velocity or self.courant_level is None:
+            return None
+        # A separable field that is not piecewise steady (whose field_key is the time): its faces
+        # change every step, so only the band's are scaled. A piecewise one keeps its cached faces.
+        sep = (flow.separable() if flow.time_dependent and type(flow).field_key is VelocityField.field_key
+               else None)
+        if sep is None and (not undeclared(flow) or flow is getattr(self, "_band_refused", None)):
             return None
         if self._band is None:
             self._band = BandCourant(self.grid, half=self.params.get("split") == "strang")
+        if sep is not None:
+            # a(t) u_s: only the band's faces scaled, as np.multiply(su, a) would give them.
+            su, sv = self.steady_courant(sep[0], dt)
+            return self._band.scale(su, sv, float(sep[1](t)), self.active, self.courant_level)
         out = self._band.evaluate(flow, t, dt, self.active, self.courant_level)
         if out is None:          # values of another dtype: the whole grid from now on, for this field
             self._band_refused = flow
