@@ -13,7 +13,8 @@ the same time step, interleaved round by round in one process, one thread:
   read (trackers/vof/band_courant.py);
 - ``user-full``: the same, with that band evaluation forced off
   (``tracker.band_velocity = False``): every corner of the grid at every step, as
-  before; only for the split VOF trackers, which have the switch;
+  before (the level set evaluates its narrow band's nodes likewise,
+  trackers/levelset/band_velocity.py, and has the same switch);
 - ``user-velocity``: the same field given by ``velocity`` alone (no stream
   function): face-midpoint values, band-evaluated like ``user``.
 
@@ -69,7 +70,10 @@ FLOWS = {"steady": (DeformingVortex, True), "separable": (lambda: SingleVortex(8
 
 def _points(trk, n, flow):
     """Points the field was evaluated at in the last step."""
-    band = getattr(trk, "_band", None)
+    band = getattr(trk, "_band", None)                       # VOF (trackers/vof/band_courant.py)
+    nodes = getattr(trk, "_band_nodes", None)                # level set (trackers/levelset/band_velocity.py)
+    if band is None and nodes is not None:
+        band = nodes.band
     if band is not None and getattr(trk, "band_velocity", False):
         return band.points
     if flow.has_stream_function:

@@ -38,11 +38,13 @@ from typing import ClassVar
 
 import numpy as np
 
-from trackbench.flows import Grid
+from trackbench.flows import Grid, VelocityField
+from trackbench.trackers.vof.band_courant import undeclared
 
 from ..base import Parameter, Tracker
 from ..registry import register
 from . import band as _band
+from . import band_velocity as _bandvel
 from . import fractions as _frac
 from . import reinit as _reinit
 from . import weno as _weno
@@ -191,6 +193,9 @@ class LevelSet(Tracker):
         self.rows, self.yrows = _band.full_runs(NY, NX)
         self._vel_key = object()
         self._vel = None
+        self._band_nodes = None
+        self._band_refused = None
+        self._vel_on_band = False
         self.steps = 0
         self._moved = 0.0  # Courant distance moved since the last band rebuild
         self.v0 = self.volume()
@@ -201,18 +206,55 @@ class LevelSet(Tracker):
             self.rebuild_band()
         self._dev_ref = self.gradient_deviation()
 
+    #: Evaluate an undeclared field, and scale a separable one, on the narrow band's nodes only
+    #: (trackers/levelset/band_velocity.py; the default form only). False on an instance: the
+    #: whole grid, as the cross-check of tests/test_levelset_band_velocity.py takes it.
+    band_velocity = True
+
     # ------------------------------------------------------------------ helpers
+    def _band_form(self):
+        """Whether the stage kernel reads node velocities of the band's nodes only (the default:
+        narrow band, HJ-WENO5 advective form, node velocity from the faces)."""
+        p = self.params
+        return p["narrow_band"] and self.formcode == 1 and self.order == 5 and p["node_velocity"] == "faces"
+
+    def _band_nodes_now(self):
+        """The band's node-velocity evaluator, with the tables of the current band's rows."""
+        if self._band_nodes is None:
+            self._band_nodes = _bandvel.BandNodeVelocity(self.ls_grid, len(self.stages))
+        if self._band_nodes.rows is not self.rows:
+            self._band_nodes.set_rows(self.rows)
+        return self._band_nodes
+
     def _velocities(self, flow, t):
         """Face and node velocities at ``t``, with their largest magnitude.
 
         Reused while the field declares itself unchanged (:meth:`flows.VelocityField.field_key`); a
         separable field ``a(t) u_s(x)`` has its steady part's velocities computed once and scaled.
+        In the default form with a narrow band, an undeclared field is evaluated, and a separable
+        one with a new amplitude at every time scaled, on the band's nodes only (NaN or stale
+        values elsewhere, which the stage kernel does not read), and an undeclared field's
+        largest speed is the band's (:mod:`.band_velocity`).
         """
         key = flow.field_key(t)
         if self._vel is not None and key == self._vel_key:
             return self._vel
+        self._vel_on_band = False
+        band_form = self._band_form()
         sep = flow.separable()
-        if sep is not None:
+        if band_form and sep is None and undeclared(flow):
+            out = None
+            if self.band_velocity and flow is not self._band_refused:
+                out = self._band_nodes_now().evaluate(flow, t)
+                if out is None:      # values of another dtype: the whole grid from now on
+                    self._band_refused = flow
+                else:
+                    self._vel_on_band = True
+            if out is None:
+                u, v, _, un, vn = self._evaluate(flow, t)
+                out = (_bandvel.band_speed(u, v, un, vn, self.rows), un, vn)
+            self._vel = (None, None) + out
+        elif sep is not None:
             steady, amplitude = sep
             if getattr(self, "_steady_src", None) is not steady:
                 self._steady_vel = self._evaluate(steady, 0.0)
@@ -220,14 +262,20 @@ class LevelSet(Tracker):
             a = float(amplitude(t))
             u, v, umax, un, vn = self._steady_vel
             # Scale only the pair the stage kernel reads: node velocities for the HJ-WENO5
-            # advective form, face velocities otherwise.
-            if self.formcode == 1 and self.order == 5:
+            # advective form, face velocities otherwise; on the band's nodes only where the
+            # amplitude changes at every time (a piecewise field's arrays are reused across
+            # band rebuilds, so they stay whole).
+            if (band_form and self.band_velocity and flow.time_dependent
+                    and type(flow).field_key is VelocityField.field_key):
+                self._vel = (None, None, umax * abs(a)) + self._band_nodes_now().scale(un, vn, a)
+                self._vel_on_band = True
+            elif self.formcode == 1 and self.order == 5:
                 self._vel = (None, None, umax * abs(a), un * a, vn * a)
             else:
                 self._vel = (u * a, v * a, umax * abs(a), None, None)
         else:
             self._vel = self._evaluate(flow, t)
-        self._vel_key = key
+        self._vel_key = object() if self._vel_on_band else key   # band values: never reused
         return self._vel
 
     def _evaluate(self, flow, t):
@@ -314,6 +362,8 @@ class LevelSet(Tracker):
         umax = max(sv[2] for sv in stage_vel)
         if p["narrow_band"] and self._moved + umax * dt / self.dx > BAND_SLACK:
             self.rebuild_band()
+            if self._vel_on_band:   # the stages read the new band's nodes (umax stays the old band's)
+                stage_vel = self._stage_velocities(flow, t, dt)
         tick = time.perf_counter()
         cx, cy = dt / self.grid.dx, dt / self.grid.dy
         phi, w1, w2 = self.phi, self.w1, self.w2

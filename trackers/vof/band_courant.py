@@ -288,9 +288,12 @@ class BandCourant:
         self.points = 0
         return self.ax, self.ay, (self.hx if self.half else None)
 
-    def evaluate(self, flow, t, dt, act, level):
+    def evaluate(self, flow, t, dt, act, level, factors=None):
         """``(ax, ay, hx)`` at time ``t`` on the faces of the cells of ``act``'s level ``level``
         (``hx`` is None unless ``half``); NaN on every other face.
+
+        ``factors = (kx, ky)`` replaces ``(dt / dx, dt / dy)``: ``(1.0, 1.0)`` gives the face
+        velocities themselves (``u * 1.0`` is ``u``), as the level set's band takes them.
 
         Returns None, with the buffers left consistent, if the stream function's values are not
         float64 (the whole grid takes their differences in their own dtype, which the band could
@@ -305,7 +308,7 @@ class BandCourant:
                 self.offs, self.xlist, self.ylist)
         grid = (g.x_faces, g.y_faces, g.x, g.y, self.xs, self.ys, self.xs2, self.ys2)
         mx, my, m = gather(*args, corners, *grid)
-        kx, ky = dt / g.dx, dt / g.dy
+        kx, ky = (dt / g.dx, dt / g.dy) if factors is None else factors
         if corners:
             values = flow.stream_function(self.xs[:m], self.ys[:m], t)
             if values is not None:
