@@ -16,6 +16,10 @@ Usage::
 
     python -m benchmarks.startup --repeats 7 --json results/startup.json
 
+Both bytecode settings are timed, interleaved (``--bytecode``): Python's default, which keeps
+the compiled sources after the first run, and PYTHONDONTWRITEBYTECODE=1, which this machine's
+environment sets and which makes every run compile trackbench's sources again.
+
 ``python -X importtime -m trackbench run ...`` gives the per-module import tree.
 """
 from __future__ import annotations
@@ -57,10 +61,22 @@ print(json.dumps(laps))
 """
 
 
-def _one_run(exe, out):
+def _env(bytecode):
+    """The child's environment: ``bytecode`` True lets Python keep compiled bytecode (``.pyc``) of
+    the editable install's sources, as it does by default; this machine's environment sets
+    PYTHONDONTWRITEBYTECODE=1, under which every run compiles trackbench's sources anew."""
+    env = dict(os.environ)
+    if bytecode:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+    else:
+        env["PYTHONDONTWRITEBYTECODE"] = "1"
+    return env
+
+
+def _one_run(exe, out, env=None):
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     tick = time.perf_counter()
-    proc = subprocess.run([exe, *COMMAND, "--out", out], capture_output=True, text=True)
+    proc = subprocess.run([exe, *COMMAND, "--out", out], capture_output=True, text=True, env=env)
     wall = time.perf_counter() - tick
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if proc.returncode != 0:
@@ -78,20 +94,35 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--json", help="write the rows and the phase breakdown here")
+    ap.add_argument("--bytecode", choices=("kept", "off", "both"), default="both",
+                    help="kept: Python's default, compiled sources kept in __pycache__ after the first run; "
+                         "off: PYTHONDONTWRITEBYTECODE=1, as this machine's environment sets it; both "
+                         "(default): interleaved, one run of each per round")
     args = ap.parse_args(argv)
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-    exe = shutil.which("trackbench") or os.path.join(os.path.dirname(sys.executable), "trackbench")
+    # The trackbench of this interpreter's environment first (the benchmark may be run without
+    # activating it), then whatever is on PATH.
+    own = os.path.join(os.path.dirname(sys.executable), "trackbench")
+    exe = own if os.path.exists(own) else shutil.which("trackbench")
+    modes = {"kept": [True], "off": [False], "both": [True, False]}[args.bytecode]
+    rows = []
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "run.nc")
-        _one_run(exe, out)  # warms the numba cache
-        rows = [_one_run(exe, out) for _ in range(args.repeats)]
+        for bc in modes:
+            _one_run(exe, out, _env(bc))  # warms the numba cache (and, if kept, the bytecode)
+        for _ in range(args.repeats):
+            for bc in modes:
+                rows.append(dict(_one_run(exe, out, _env(bc)), bytecode="kept" if bc else "off"))
     phases = json.loads(subprocess.run([sys.executable, "-c", PHASES], capture_output=True, text=True,
-                                       check=True).stdout)
+                                       check=True, env=_env(modes[0])).stdout)
     for r in rows:
-        print(" ".join(f"{k} {v:.3f}" for k, v in r.items()))
-    for key in ("beyond_runtime_wall_s", "beyond_runtime_cpu_s"):
-        vals = [r[key] for r in rows]
-        print(f"{key}: best {min(vals):.3f}, median {statistics.median(vals):.3f}")
+        print(" ".join(f"{k} {v:.3f}" if isinstance(v, float) else f"{k} {v}" for k, v in r.items()))
+    summary = {}
+    for bc in sorted({r["bytecode"] for r in rows}):
+        for key in ("beyond_runtime_wall_s", "beyond_runtime_cpu_s"):
+            vals = [r[key] for r in rows if r["bytecode"] == bc]
+            summary[f"{key} ({bc} bytecode)"] = dict(best=min(vals), median=statistics.median(vals))
+            print(f"{key}, bytecode {bc}: best {min(vals):.3f}, median {statistics.median(vals):.3f}")
     print("phases (one fresh process):")
     for name, sec in phases:
         print(f"  {sec:7.3f} s  {name}")
@@ -100,7 +131,9 @@ def main(argv=None):
         from trackbench.compare.io import write_json
 
         write_json({"command": "trackbench " + " ".join(COMMAND), "load_average": load, "runs": rows,
-                    "phases": [{"phase": n, "seconds": s} for n, s in phases]}, args.json)
+                    "summary": summary, "phases": [{"phase": n, "seconds": s} for n, s in phases],
+                    "benchmark": f"python -m benchmarks.startup --repeats {args.repeats} --bytecode {args.bytecode}"},
+                   args.json)
     print(f"load average {load[0]:.2f}")
 
 

@@ -310,5 +310,21 @@ def main(argv=None):
         return 130
 
 
+def console_main():
+    """The ``trackbench`` executable (and ``python -m trackbench``): :func:`main`, then a cheap exit.
+
+    ``gc.freeze()`` moves every live object to the permanent generation, so the collection at
+    interpreter shutdown does not walk the objects numba, scipy and netCDF4 leave behind (0.16 s
+    of a small ``trackbench run`` on this machine, ``benchmarks/startup.py``); atexit handlers,
+    buffered output and open files are finished as usual. Not done in :func:`main`, which a
+    program may call many times.
+    """
+    import gc
+
+    code = main()
+    gc.freeze()
+    return code
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(console_main())

@@ -56,7 +56,7 @@ def test_wheel_holds_only_the_trackbench_package(wheel):
     assert "[trackbench.trackers]" in entry_points
     for name in ("fct", "flair", "hirt-nichols", "levelset", "particles", "youngs"):
         assert f"{name} = trackbench.trackers." in entry_points, f"built-in {name} is not an entry point"
-    assert "trackbench = trackbench.compare.cli:main" in entry_points
+    assert "trackbench = trackbench.compare.cli:console_main" in entry_points
 
 
 @pytest.mark.slow
