@@ -88,6 +88,20 @@ def reset_and_record(lo, hi, count, lev, ax, ay, hx, half, runs, prev):
 
 
 @njit(cache=True)
+def unchanged(lo, hi, count, lev, runs, prev):
+    """Whether level ``lev``'s runs are the recorded ones ``runs[:prev[0]]`` (then the faces, the
+    corners and the points listed for them are too, and :func:`gather` can be skipped)."""
+    q = 0
+    nrun = prev[0]
+    for j in range(count.shape[1]):
+        for k in range(count[lev, j]):
+            if q >= nrun or runs[q, 0] != j or runs[q, 1] != lo[lev, j, k] or runs[q, 2] != hi[lev, j, k]:
+                return False
+            q += 1
+    return q == nrun
+
+
+@njit(cache=True)
 def scale_steady(lo, hi, count, lev, ax, ay, hx, half, runs, prev, su, sv, a):
     """A separable field's Courant numbers ``a su``, ``a sv`` (``hx = 0.5 a su``) on the faces of
     level ``lev``'s runs only, after resetting the previous call's (:func:`reset_and_record`):
@@ -260,6 +274,7 @@ class BandCourant:
         self.runs = np.zeros((0, 3), dtype=np.int64)
         self.offs = np.zeros((0, 2), dtype=np.int64)
         self._size = 0
+        self._gathered = None   # (corners, mx, my, m) of the last gather, whose runs are runs[:prev[0]]
         self.points = 0  # evaluation points of the last step (for the benchmark's record)
 
     def _grow(self, nrun, size):
@@ -285,6 +300,7 @@ class BandCourant:
             self._grow(nrun, 0)
         scale_steady(act.lo, act.hi, act.count, level, self.ax, self.ay, self.hx, self.half, self.runs, self.prev,
                      su, sv, a)
+        self._gathered = None
         self.points = 0
         return self.ax, self.ay, (self.hx if self.half else None)
 
@@ -300,14 +316,26 @@ class BandCourant:
         not reproduce): the caller then evaluates on the whole grid.
         """
         g = self.grid
-        nrun, need = capacity(act.lo, act.hi, act.count, level)
-        if nrun > len(self.runs) or need > self._size:
-            self._grow(nrun, need)
         corners = flow.has_stream_function
+        last = self._gathered
+        # The same runs as the last call (most steps: the interface crosses few cell edges per step):
+        # the same points, listed in the same order, so no gather; the faces are overwritten below.
+        reuse = last is not None and last[0] == corners and unchanged(act.lo, act.hi, act.count, level,
+                                                                      self.runs, self.prev)
+        if reuse:
+            mx, my, m = last[1:]
+            nrun = int(self.prev[0])
+        else:
+            nrun, need = capacity(act.lo, act.hi, act.count, level)
+            if nrun > len(self.runs) or need > self._size:
+                self._grow(nrun, need)
+        # after any growth: the buffers may be new
         args = (act.lo, act.hi, act.count, level, self.ax, self.ay, self.hx, self.half, self.runs, self.prev,
                 self.offs, self.xlist, self.ylist)
         grid = (g.x_faces, g.y_faces, g.x, g.y, self.xs, self.ys, self.xs2, self.ys2)
-        mx, my, m = gather(*args, corners, *grid)
+        if not reuse:
+            mx, my, m = gather(*args, corners, *grid)
+            self._gathered = (corners, mx, my, m)
         kx, ky = (dt / g.dx, dt / g.dy) if factors is None else factors
         if corners:
             values = flow.stream_function(self.xs[:m], self.ys[:m], t)
@@ -322,6 +350,7 @@ class BandCourant:
                 return self.ax, self.ay, (self.hx if self.half else None)
             # A stream function that answers None: face_velocities falls back to the velocity.
             mx, my, m = gather(*args, False, *grid)
+            self._gathered = (False, mx, my, m)
         xs = np.concatenate((self.xs[:mx], self.xs2[:my]))
         ys = np.concatenate((self.ys[:mx], self.ys2[:my]))
         m = mx + my
