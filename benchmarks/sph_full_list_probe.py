@@ -1,0 +1,317 @@
+"""Would a full neighbour list (no scatter) make the SPH rate pass vectorise?  A probe.
+
+The rate pass of :mod:`sph.verlet` walks a half list: each pair updates both particles, the
+neighbour through a scatter into its record, which keeps LLVM from vectorising the loop (issue
+13's SPH miss, ``results/droplet.md`` sec. 6).  This probe times the same core terms, on the
+same developed dam-break positions, in two structures, in one process, interleaved:
+
+* ``half``: half list, both particles updated per pair (scatter), as the solver does;
+* ``full``: full list (each pair listed from both sides), only particle i updated: a pure
+  gather-and-reduce loop, branch-free, ``fastmath``;
+* ``half-staged``: the half list in three passes per particle: the neighbours' data gathered
+  into contiguous buffers, the pair terms computed over them (a loop LLVM can vectorise), then
+  the reduction and the scatter.
+
+Terms (both variants, the same arithmetic up to summation order): the cubic spline gradient,
+the symmetric pressure term with Monaghan's artificial viscosity (alpha, beta) and the
+continuity equation, i.e. the fluid-fluid core of ``rates_list`` without viscosity, delta-SPH and
+the wall kinds.  It checks that both give the same accelerations (to 1e-10 relative) and
+reports ns per pair within 2h and the ratio.  It is a probe of the loop structure, not a solver.
+
+Usage::
+
+    NUMBA_NUM_THREADS=1 python -m benchmarks.sph_full_list_probe --state /tmp/sph_states/dam-break-paper-r4-T1.npz
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import statistics
+import time
+
+import numpy as np
+from numba import njit
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+
+@njit(cache=True)
+def _lists(x, y, rcut):
+    """Half and full CSR lists of the pairs closer than ``rcut`` (cell list, cells of size rcut)."""
+    n = x.shape[0]
+    x0, y0 = x.min(), y.min()
+    ncx = int((x.max() - x0) / rcut) + 1
+    ncy = int((y.max() - y0) / rcut) + 1
+    cell = np.empty(n, np.int64)
+    cnt = np.zeros(ncx * ncy + 1, np.int64)
+    for i in range(n):
+        c = int((y[i] - y0) / rcut) * ncx + int((x[i] - x0) / rcut)
+        cell[i] = c
+        cnt[c + 1] += 1
+    for c in range(ncx * ncy):
+        cnt[c + 1] += cnt[c]
+    order = np.empty(n, np.int64)
+    fill = cnt[:-1].copy()
+    for i in range(n):
+        order[fill[cell[i]]] = i
+        fill[cell[i]] += 1
+    r2 = rcut * rcut
+    hstart = np.zeros(n + 1, np.int64)
+    fstart = np.zeros(n + 1, np.int64)
+    hn = np.empty(n * 40, np.int64)
+    fn = np.empty(n * 80, np.int64)
+    hk = 0
+    fk = 0
+    for i in range(n):
+        cx = int((x[i] - x0) / rcut)
+        cy = int((y[i] - y0) / rcut)
+        for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            for xx in range(max(cx - 1, 0), min(cx + 2, ncx)):
+                c = yy * ncx + xx
+                for a in range(cnt[c], cnt[c + 1]):
+                    j = order[a]
+                    if j == i:
+                        continue
+                    dx = x[i] - x[j]
+                    dy = y[i] - y[j]
+                    if dx * dx + dy * dy < r2:
+                        fn[fk] = j
+                        fk += 1
+                        if j > i:
+                            hn[hk] = j
+                            hk += 1
+        hstart[i + 1] = hk
+        fstart[i + 1] = fk
+    return hstart, hn[:hk].copy(), fstart, fn[:fk].copy()
+
+
+@njit(cache=True, fastmath=True)
+def rates_half(x, y, u, v, prr, rho, m, start, nbr, h, c0, alpha, beta, ax, ay, dr):
+    wnorm = 10.0 / (7.0 * math.pi * h * h)
+    dwnorm = wnorm / h
+    hinv = 1.0 / h
+    eta2 = 0.01 * h * h
+    ax[:] = 0.0
+    ay[:] = 0.0
+    dr[:] = 0.0
+    for i in range(x.shape[0]):
+        sx = 0.0
+        sy = 0.0
+        sr = 0.0
+        for e in range(start[i], start[i + 1]):
+            j = nbr[e]
+            dx = x[i] - x[j]
+            dy = y[i] - y[j]
+            r2 = dx * dx + dy * dy
+            r = math.sqrt(r2)
+            q = r * hinv
+            tq = 2.0 - q
+            dwdr = dwnorm * (-3.0 * q + 2.25 * q * q) if q < 1.0 else -dwnorm * 0.75 * tq * tq
+            gx = dwdr * dx / r
+            gy = dwdr * dy / r
+            vx = u[i] - u[j]
+            vy = v[i] - v[j]
+            vr = vx * dx + vy * dy
+            mu = h * min(vr, 0.0) / (r2 + eta2)
+            pav = (-alpha * c0 * mu + beta * mu * mu) * 2.0 / (rho[i] + rho[j])
+            tot = prr[i] + prr[j] + pav
+            vg = vx * gx + vy * gy
+            sx -= m[j] * tot * gx
+            sy -= m[j] * tot * gy
+            sr += m[j] * vg
+            ax[j] += m[i] * tot * gx
+            ay[j] += m[i] * tot * gy
+            dr[j] += m[i] * vg
+        ax[i] += sx
+        ay[i] += sy
+        dr[i] += sr
+
+
+@njit(cache=True, fastmath=True)
+def rates_full(x, y, u, v, prr, rho, m, start, nbr, h, c0, alpha, beta, ax, ay, dr):
+    wnorm = 10.0 / (7.0 * math.pi * h * h)
+    dwnorm = wnorm / h
+    hinv = 1.0 / h
+    eta2 = 0.01 * h * h
+    for i in range(x.shape[0]):
+        sx = 0.0
+        sy = 0.0
+        sr = 0.0
+        xi = x[i]
+        yi = y[i]
+        ui = u[i]
+        vi = v[i]
+        pi_ = prr[i]
+        ri = rho[i]
+        for e in range(start[i], start[i + 1]):
+            j = nbr[e]
+            dx = xi - x[j]
+            dy = yi - y[j]
+            r2 = dx * dx + dy * dy
+            r = math.sqrt(r2)
+            q = r * hinv
+            tq = 2.0 - q
+            d_in = dwnorm * (-3.0 * q + 2.25 * q * q)
+            d_out = -dwnorm * 0.75 * tq * tq
+            dwdr = d_in if q < 1.0 else d_out
+            gx = dwdr * dx / r
+            gy = dwdr * dy / r
+            vx = ui - u[j]
+            vy = vi - v[j]
+            vr = vx * dx + vy * dy
+            mu = h * min(vr, 0.0) / (r2 + eta2)
+            pav = (-alpha * c0 * mu + beta * mu * mu) * 2.0 / (ri + rho[j])
+            tot = pi_ + prr[j] + pav
+            mj = m[j]
+            sx -= mj * tot * gx
+            sy -= mj * tot * gy
+            sr += mj * (vx * gx + vy * gy)
+        ax[i] = sx
+        ay[i] = sy
+        dr[i] = sr
+
+
+@njit(cache=True, fastmath=True)
+def rates_half_staged(x, y, u, v, prr, rho, m, start, nbr, h, c0, alpha, beta, ax, ay, dr):
+    """``rates_half`` in three passes per particle: gather the neighbours' data into contiguous
+    buffers (scalar), compute every pair's terms over the buffers (a contiguous loop LLVM can
+    vectorise), then reduce for i and scatter to the neighbours (scalar)."""
+    wnorm = 10.0 / (7.0 * math.pi * h * h)
+    dwnorm = wnorm / h
+    hinv = 1.0 / h
+    eta2 = 0.01 * h * h
+    width = 0
+    for i in range(x.shape[0]):
+        width = max(width, start[i + 1] - start[i])
+    bx = np.empty(width)
+    by = np.empty(width)
+    bu = np.empty(width)
+    bv = np.empty(width)
+    bp = np.empty(width)
+    br = np.empty(width)
+    bm = np.empty(width)
+    fx = np.empty(width)
+    fy = np.empty(width)
+    fr = np.empty(width)
+    ax[:] = 0.0
+    ay[:] = 0.0
+    dr[:] = 0.0
+    for i in range(x.shape[0]):
+        s0 = start[i]
+        k = start[i + 1] - s0
+        for e in range(k):
+            j = nbr[s0 + e]
+            bx[e] = x[j]
+            by[e] = y[j]
+            bu[e] = u[j]
+            bv[e] = v[j]
+            bp[e] = prr[j]
+            br[e] = rho[j]
+            bm[e] = m[j]
+        xi = x[i]
+        yi = y[i]
+        ui = u[i]
+        vi = v[i]
+        pi_ = prr[i]
+        ri = rho[i]
+        for e in range(k):
+            dx = xi - bx[e]
+            dy = yi - by[e]
+            r2 = dx * dx + dy * dy
+            r = math.sqrt(r2)
+            q = r * hinv
+            tq = 2.0 - q
+            d_in = dwnorm * (-3.0 * q + 2.25 * q * q)
+            d_out = -dwnorm * 0.75 * tq * tq
+            dwdr = d_in if q < 1.0 else d_out
+            gx = dwdr * dx / r
+            gy = dwdr * dy / r
+            vx = ui - bu[e]
+            vy = vi - bv[e]
+            vr = vx * dx + vy * dy
+            mu = h * min(vr, 0.0) / (r2 + eta2)
+            pav = (-alpha * c0 * mu + beta * mu * mu) * 2.0 / (ri + br[e])
+            tot = pi_ + bp[e] + pav
+            fx[e] = tot * gx
+            fy[e] = tot * gy
+            fr[e] = vx * gx + vy * gy
+        sx = 0.0
+        sy = 0.0
+        sr = 0.0
+        for e in range(k):
+            sx -= bm[e] * fx[e]
+            sy -= bm[e] * fy[e]
+            sr += bm[e] * fr[e]
+        mi = m[i]
+        for e in range(k):
+            j = nbr[s0 + e]
+            ax[j] += mi * fx[e]
+            ay[j] += mi * fy[e]
+            dr[j] += mi * fr[e]
+        ax[i] += sx
+        ay[i] += sy
+        dr[i] += sr
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--state", required=True, help="a developed state saved by benchmarks.bench_sph (--state-dir)")
+    ap.add_argument("--rounds", type=int, default=9)
+    ap.add_argument("--reps", type=int, default=20)
+    a = ap.parse_args(argv)
+    st = np.load(a.state)
+    x, y = st["x"].astype(float), st["y"].astype(float)
+    u, v, rho = st["u"].astype(float), st["v"].astype(float), st["rho"].astype(float)
+    # the scene's spacing and smoothing length, from the file name bench_sph gives the state
+    import re
+
+    from trackbench.sph.scenes import PAPER_INGREDIENTS, get_scene
+    name = os.path.basename(a.state)
+    refine = int(re.search(r"-r(\d+)-", name).group(1))
+    sp = get_scene("dam-break", refine=refine, **(PAPER_INGREDIENTS if "-paper-" in name else {})).params
+    dxp, h = sp.dx, sp.h
+    # cell order, as the solver keeps it
+    key = np.floor((y - y.min()) / (2 * h)) * 1e6 + np.floor((x - x.min()) / (2 * h)) + x / (100 * h)
+    o = np.argsort(key, kind="stable")
+    x, y, u, v, rho = (np.ascontiguousarray(q[o]) for q in (x, y, u, v, rho))
+    n = x.size
+    m = np.full(n, 1000.0 * dxp * dxp)
+    c0, alpha, beta = 40.0, 0.1, 0.0
+    p = (c0 * c0 * 1000.0 / 7.0) * ((rho / 1000.0) ** 7 - 1.0)
+    prr = p / (rho * rho)
+    hs, hn, fs, fn = _lists(x, y, 2.0 * h)
+    variants = (("half", rates_half, hs, hn), ("full", rates_full, fs, fn), ("half-staged", rates_half_staged, hs, hn))
+    out = {k[0]: (np.zeros(n), np.zeros(n), np.zeros(n)) for k in variants}
+    for name, fn_, s_, nb_ in variants:
+        fn_(x, y, u, v, prr, rho, m, s_, nb_, h, c0, alpha, beta, *out[name])
+    scale = np.abs(out["half"][0]).max() + np.abs(out["half"][1]).max()
+    diff = 0.0
+    for name in out:
+        diff = max(diff, np.abs(out["half"][0] - out[name][0]).max(), np.abs(out["half"][1] - out[name][1]).max())
+    assert diff <= 1e-10 * scale, f"the structures disagree: {diff} (scale {scale})"
+    times = {k[0]: [] for k in variants}
+    for _ in range(a.rounds):
+        for name, fn_, s_, nb_ in variants:
+            t0 = time.perf_counter()
+            for _ in range(a.reps):
+                fn_(x, y, u, v, prr, rho, m, s_, nb_, h, c0, alpha, beta, *out[name])
+            times[name].append((time.perf_counter() - t0) / a.reps)
+    pairs = hn.size
+    th, tf = statistics.median(times["half"]), statistics.median(times["full"])
+    ratio = statistics.median([a_ / b_ for a_, b_ in zip(times["half"], times["full"])])
+    print(f"{n} particles, {pairs} pairs within 2h ({pairs / n:.1f} per particle); max difference "
+          f"{diff:.2e} of {scale:.2e}")
+    print(f"half list (scatter): {th * 1e3:.3f} ms per evaluation, {th / pairs * 1e9:.1f} ns per pair")
+    print(f"full list (gather):  {tf * 1e3:.3f} ms per evaluation, {tf / pairs * 1e9:.1f} ns per pair "
+          f"({tf / (2 * pairs) * 1e9:.1f} ns per listed pair)")
+    print(f"half / full time per round, median: {ratio:.2f}")
+    ts = statistics.median(times["half-staged"])
+    rs = statistics.median([a_ / b_ for a_, b_ in zip(times["half"], times["half-staged"])])
+    print(f"half list, staged (gather / vectorisable compute / scatter): {ts * 1e3:.3f} ms, "
+          f"{ts / pairs * 1e9:.1f} ns per pair; half / staged per round, median: {rs:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
