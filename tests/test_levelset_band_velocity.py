@@ -4,29 +4,13 @@ import numpy as np
 import pytest
 
 from trackbench import flows
+
+from .user_fields import Swirl, SwirlVelocity, swirl_separable
 from trackbench.trackers import get_tracker
 from trackbench.trackers.levelset import band_velocity as bv
 
 
-class Swirl(flows.VelocityField):
-    """A field as a user writes one (no declaration): the single vortex reversed with period 1."""
-
-    def velocity(self, x, y, t=0.0):
-        a = np.cos(np.pi * t)
-        return (a * np.sin(np.pi * x) ** 2 * np.sin(2 * np.pi * y), -a * np.sin(2 * np.pi * x) * np.sin(np.pi * y) ** 2)
-
-    def stream_function(self, x, y, t=0.0):
-        return np.cos(np.pi * t) * (np.sin(np.pi * x) * np.sin(np.pi * y)) ** 2 / np.pi
-
-
-class SwirlVelocity(Swirl):
-    """The same field given by its velocity alone: face-midpoint values."""
-
-    stream_function = flows.VelocityField.stream_function
-
-
-FIELDS = {"stream function": Swirl, "velocity only": SwirlVelocity,
-          "separable": lambda: flows.SingleVortex(1.0)}
+FIELDS = {"stream function": Swirl, "velocity only": SwirlVelocity, "separable": swirl_separable}
 OPTIONS = [{}, {"band_width": 3.0}, {"reinit_order": 5, "reinit_every": 2}, {"reinit_tol": 0.01}]
 
 

@@ -7,6 +7,8 @@ from trackbench.trackers.vof.active import ActiveSet
 
 from trackbench import flows
 
+from .user_fields import Swirl, SwirlVelocity, swirl_separable
+
 ACTIVE_TRACKERS = sorted(name for name, cls in available().items()
                          if cls.family == "vof" and "mode" in cls.all_parameters()
                          and "active" in (cls.all_parameters()["mode"].choices or ()))
@@ -134,24 +136,6 @@ def test_outflow_through_the_edges_is_counted_alike(name):
 # ---------------------------------------------------------------------------
 # Band evaluation of an undeclared field (trackers/vof/band_courant.py): bitwise the whole grid's.
 
-class Swirl(flows.VelocityField):
-    """A field written as a user writes one (no declaration): the single vortex reversed with period 1,
-    so that within a run the interface goes out and back over faces the band has left."""
-
-    def velocity(self, x, y, t=0.0):
-        a = np.cos(np.pi * t)
-        return (a * np.sin(np.pi * x) ** 2 * np.sin(2 * np.pi * y), -a * np.sin(2 * np.pi * x) * np.sin(np.pi * y) ** 2)
-
-    def stream_function(self, x, y, t=0.0):
-        return np.cos(np.pi * t) * (np.sin(np.pi * x) * np.sin(np.pi * y)) ** 2 / np.pi
-
-
-class SwirlVelocity(Swirl):
-    """The same field given by its velocity alone: face-midpoint values."""
-
-    stream_function = flows.VelocityField.stream_function
-
-
 #: Option sets that change which faces a sweep reads (the level, Strang's shifted levels) or what it does there.
 BAND_OPTIONS = {name: [{}, {"split": "strang"}, {"split": "fixed", "dilatation": "fraction"}]
                 for name in ACTIVE_TRACKERS}
@@ -179,13 +163,7 @@ def test_every_active_tracker_declares_the_faces_it_reads():
         assert cls.courant_level is not None and 1 <= cls.courant_level <= cls.active_levels, name
 
 
-def SwirlSeparable():
-    """The same field declared separable (``a(t) u_s``, cos(pi t) times the steady vortex): the band
-    path scales the steady Courant numbers on the band's faces only."""
-    return flows.SingleVortex(1.0)
-
-
-@pytest.mark.parametrize("field", [Swirl, SwirlVelocity, SwirlSeparable])
+@pytest.mark.parametrize("field", [Swirl, SwirlVelocity, swirl_separable])
 @pytest.mark.parametrize("name,params", BAND_CASES)
 def test_band_evaluation_equals_the_whole_grid_bitwise(name, params, field):
     n = 48
