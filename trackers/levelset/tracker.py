@@ -13,8 +13,9 @@ Per step (:meth:`LevelSet.advance`):
    Peng 2000) and third-order TVD Runge-Kutta (Shu & Osher 1988, eq. 2.18), with exact face
    velocities of the extended grid's control volumes from the stream function
    (:meth:`flows.VelocityField.face_velocities`), each stage with the field at its own time
-   level (t, t + dt, t + dt/2). Options: the advective form ``u . grad phi``
-   (Jiang & Peng 2000), first-order upwind, forward Euler.
+   level (t, t + dt, t + dt/2); with the narrow band (the default form), a time-dependent
+   field is evaluated on the band's nodes only (:mod:`.band_velocity`). Options: the advective
+   form ``u . grad phi`` (Jiang & Peng 2000), first-order upwind, forward Euler.
 2. Every ``reinit_every`` steps, ``reinit_steps`` pseudo-steps of Sussman, Smereka & Osher 1994
    with the Russo & Smereka 2000 subcell fix (:mod:`.reinit`). With ``reinit_tol > 0`` a
    scheduled reinitialisation runs only if the median ``||grad phi| - 1|`` within 3 dx of the
