@@ -72,3 +72,61 @@ def pair_potential(x, y, kind, h, strength, adhesion):
                         w = w_cubic_q(q, wnorm)
                         e -= (strength if ki == kj else strength * adhesion) * w
     return e
+
+
+@njit(cache=True)
+def image_cohesion(x, y, m, xi, yi, h, strength, ax, ay):
+    """Cohesion of the fluid with the mirror images of the fluid across the walls (90 degrees).
+
+    For a contact angle of 90 degrees the wall is a symmetry plane of the liquid: the drop
+    together with its mirror image is the free drop of twice the size, whose equilibrium meets
+    the plane at a right angle.  With the pair potential of this module that holds exactly if
+    each fluid particle i interacts with the images j' (positions ``xi``, ``yi``, from
+    :func:`sph.boundary.make_images`, self-image included) at full strength: the energy
+    E = -(s/2) sum_i sum_j' W(|x_i - x_j'|) is half the doubled drop's pair energy, and since
+    |x_i - x_j'| = |x_j - x_i'| the force on i is F_i = -dE/dx_i = s sum_j' grad_i W(x_i - x_j')
+    (images held fixed; our derivation).  A flat film then feels no net normal pull at the wall,
+    as in the interior.  Adds F_i / m_i to ``ax``, ``ay``; returns E.
+    """
+    nf = x.shape[0]
+    ni = xi.shape[0]
+    if ni == 0 or nf == 0:
+        return 0.0
+    x0, y0, ncx, ncy, start, order, cell = build_cells(xi, yi, 2.0 * h, 4 * ni + 64)
+    r2cut = 4.0 * h * h
+    hinv = 1.0 / h
+    wnorm = 10.0 / (7.0 * math.pi * h * h)
+    dwnorm = wnorm * hinv
+    e = 0.0
+    for i in range(nf):
+        fx = (x[i] - x0) / cell
+        fy = (y[i] - y0) / cell
+        if fx < -1.0 or fy < -1.0 or fx > ncx + 1.0 or fy > ncy + 1.0:
+            continue
+        cx = min(max(int(fx), 0), ncx - 1)
+        cy = min(max(int(fy), 0), ncy - 1)
+        sx = 0.0
+        sy = 0.0
+        for ny in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            for nx in range(max(cx - 1, 0), min(cx + 2, ncx)):
+                c = ny * ncx + nx
+                for a in range(start[c], start[c + 1]):
+                    k = order[a]
+                    dx = x[i] - xi[k]
+                    dy = y[i] - yi[k]
+                    r2 = dx * dx + dy * dy
+                    if r2 >= r2cut or r2 == 0.0:
+                        continue
+                    r = math.sqrt(r2)
+                    q = r * hinv
+                    e -= 0.5 * strength * w_cubic_q(q, wnorm)
+                    if q < 1.0:
+                        dwdr = dwnorm * (-3.0 * q + 2.25 * q * q)
+                    else:
+                        tq = 2.0 - q
+                        dwdr = -dwnorm * 0.75 * tq * tq
+                    sx += dwdr * dx / r
+                    sy += dwdr * dy / r
+        ax[i] += strength * sx / m[i]
+        ay[i] += strength * sy / m[i]
+    return e

@@ -32,7 +32,8 @@ LIMITS = {
 NOT_SETTABLE = {"dx": "the particle spacing follows the scene's resolution; use --refine"}
 _CHOICES = {"st_model": ST_MODELS, "surface_method": SURFACE_METHODS, "surface_order": ORDERS,
             "delta_form": ("molteni", "antuono"), "st_pressure": ("add", "set"),
-            "image_velocity": ("opposite", "mirror"), "wall_model": WALL_MODELS}
+            "image_velocity": ("opposite", "mirror"), "wall_model": WALL_MODELS,
+            "shift_wall": ("full", "tangential"), "st_wetting": ("dummies", "mirror"), "wall_slip": ("no-slip", "free-slip")}
 
 
 def _field_comments(klass) -> dict:
@@ -69,6 +70,7 @@ class SPHParams:
     sigma: float = 7.3e-4
     st_model: str = "paper"        # paper | csf | pair (cohesive pair force, sph.cohesion) | none
     st_adhesion: float = 0.5       # pair model: wall adhesion factor, cos(theta) = 2 a - 1
+    st_wetting: str = "dummies"    # pair model at an Adami wall: dummies (st_adhesion) | mirror (90 degrees, images)
     st_support: bool = True        # paper: apply sigma*kappa within the kernel support too
     st_pressure: str = "add"       # add: p = p_eos + sigma kappa; set: surface particles p = p_atm + sigma kappa
     surface_method: str = "column"  # column (paper) | marrone (general) | koshizuka
@@ -92,13 +94,17 @@ class SPHParams:
     wall_layers: int = 3           # adami: layers of dummy particles behind each wall (support 2h)
     wall_length: float = 0.0       # droplet scenes: wall length [m]; 0 -> scene default
     wall_reflect: bool = True      # adami: mirror particles that cross a wall line back (counted)
+    wall_body_force: bool = True   # adami: hydrostatic term g . sum rho_f r_wf W in the dummy pressure
+    wall_slip: str = "no-slip"     # adami viscous wall: no-slip (2 u_wall - u~) | free-slip (u~)
     # beyond the paper
     delta: float = 0.0             # delta-SPH coefficient, 0.1 typical
     delta_form: str = "molteni"    # molteni (Molteni & Colagrossi 2009) | antuono (Antuono et al. 2010)
+    delta_wall: bool = True        # adami: delta-SPH diffusion also between fluid and dummy particles
     tensile_eps: float = 0.0       # artificial stress (Monaghan 2000), 0.2 typical
     shift: float = 0.0             # particle shifting (Lind et al. 2012) coefficient A; 0 = off
     shift_max: float = 0.1         # cap of one step's shift, in units of dx
     shift_surface: float = 0.95    # colour sum below this marks near-surface particles (no normal shift)
+    shift_wall: str = "full"       # full | tangential: no wall-normal shift within 2h of a wall
     # time
     dt: float = 1.0e-5             # fixed step; 0 -> adaptive
     cfl: float = 0.25

@@ -143,7 +143,9 @@ def compute_rates(x, y, u, v, rho, p, dp, m, kind, nf, h, c0, alpha, beta, phi_f
     Colagrossi 2009, D_i = 2 delta h c0 sum_j (rho_j - rho_i) (x_j - x_i).grad_i W_ij / r_ij^2 V_j;
     1 = Antuono et al. 2010, D_i = delta h c0 sum_j psi_ij . grad_i W_ij V_j with
     psi_ij = 2 (rho_j - rho_i) (x_j - x_i) / r_ij^2 - (<grad rho>^L_i + <grad rho>^L_j), the
-    renormalised gradients of :func:`renormalised_density_gradient` (an extra pair pass).
+    renormalised gradients of :func:`renormalised_density_gradient` (an extra pair pass);
+    ``delta_form`` + 2 (2, 3) leaves the fluid - Adami dummy pairs out of the diffusion (the
+    dummies' density is slaved to the fluid's pressure, so a flux with them is a mass source).
     ``st_pair`` > 0 adds the pairwise cohesion of :mod:`sph.cohesion`: pair potential
     phi(r) = -st_pair W(r) between fluid particles and -st_wall st_pair W(r) between a fluid
     and an Adami dummy particle (adhesion); its potential energy goes to ``stats[2]`` when
@@ -182,7 +184,8 @@ def compute_rates(x, y, u, v, rho, p, dp, m, kind, nf, h, c0, alpha, beta, phi_f
     stats[:] = 0.0
     phi2 = (phi_factor * h) ** 2
     w_dx = w_cubic(dx0, h)
-    antuono = delta > 0.0 and delta_form == 1
+    antuono = delta > 0.0 and delta_form % 2 == 1
+    delta_dummy = delta_form < 2       # diffuse density with the Adami dummies too (kind 3)
     grx = np.zeros(n if antuono else 0)
     gry = np.zeros(n if antuono else 0)
     if antuono:
@@ -302,7 +305,7 @@ def compute_rates(x, y, u, v, rho, p, dp, m, kind, nf, h, c0, alpha, beta, phi_f
                             pts = (ri + rj) * fw2 * fw2
                         fmor = two_mu * dwdr * r / (rhoi * rhoj * (r2 + eta2))   # Morris 1997 eq. 8
                         ddiff = 0.0
-                        if delta > 0.0:
+                        if delta > 0.0 and (delta_dummy or (ki != 3 and kj != 3)):
                             ddiff = -2.0 * dhc * (rhoj - rhoi) * dwdr * rinv   # times V_j for i, sign-flipped for j
                             if antuono:
                                 ddiff -= dhc * ((grx[i] + grx[j]) * gx + (gry[i] + gry[j]) * gy)

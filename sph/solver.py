@@ -12,7 +12,7 @@ import time
 import numpy as np
 
 from . import surface as surf
-from .cohesion import cohesion_strength, pair_potential
+from .cohesion import cohesion_strength, image_cohesion, pair_potential
 from .boundary import make_images, below_wall, reflect_through_walls
 from .energy import Budget, stored
 from .eos import tait_b, tait_pressure, sound_speed
@@ -69,6 +69,7 @@ class Simulation:
         self.m_dummy = p.rho0 * p.dx * p.dx
         self.n_dummy_active = 0
         self.shift_max_dx = 0.0
+        self._no_normal = np.zeros(0)
         self.m_wall = float(self.m.mean())
         self.dp = np.zeros(self.nf)          # surface-tension pressure increment (paper model)
         self.csf = (np.zeros(self.nf), np.zeros(self.nf))   # surface force (CSF model)
@@ -85,6 +86,8 @@ class Simulation:
         # the pair model needs no surface detection or curvature
         self.st_pair = cohesion_strength(p.sigma, p.dx, p.h) if self.st_on and p.st_model == "pair" else 0.0
         self.st_detect = self.st_on and p.st_model in ("paper", "csf")
+        # pair model, 90 degrees: cohesion with the fluid's mirror images instead of the dummies
+        self.st_mirror = bool(self.st_pair) and self.adami and p.st_wetting == "mirror" and bool(scene.walls)
         self.n_images = 0
         self.ids = np.arange(self.nf)        # original index of the particle now stored at k
         self.n_reorders = 0
@@ -126,8 +129,12 @@ class Simulation:
         p, nf = self.p, self.nf
         pw, rw, uw, vw, sw = self.dstate
         self.n_dummy_active = wall_state(x, y, u, v, self.p_eos, rho, self.dwx, self.dwy, self.h,
-                                         0.0, -p.g, p.rho0, self.b, p.gamma, p.p_atm,
-                                         pw, rw, uw, vw, sw)
+                                         0.0, -p.g if p.wall_body_force else 0.0, p.rho0, self.b,
+                                         p.gamma, p.p_atm, pw, rw, uw, vw, sw)
+        if p.wall_slip == "free-slip":
+            # the viscous term sees the fluid's own extrapolated velocity u~: no shear at the wall
+            np.negative(uw, out=uw)
+            np.negative(vw, out=vw)
         self.n_images = self.n_dummy_active
         bufs = self._buffers(nf + self.dwx.size)
         n = assemble_dummies(x, y, u, v, rho, self.p_eos, self.dp, self.m, self.dwx, self.dwy,
@@ -153,8 +160,11 @@ class Simulation:
         compute_rates(X, Y, U, V, R, P, DP, M, K, nf, self.h, p.c0, p.alpha, p.beta,
                       p.phi_factor, p.mu, p.wall_d, p.wall_r0_factor * p.dx, p.wall_n1, p.wall_n2,
                       p.delta, p.tensile_eps, p.dx, ax, ay, dr, self.rho_sum, self.gcx, self.gcy,
-                      self.power, self.stats, 0, 1 if p.delta_form == "antuono" else 0,
-                      self._work, self.st_pair, p.st_adhesion)
+                      self.power, self.stats, 0,
+                      (1 if p.delta_form == "antuono" else 0) + (0 if p.delta_wall or not self.adami else 2),
+                      self._work, self.st_pair, 0.0 if self.st_mirror else p.st_adhesion)
+        if self.st_mirror:
+            self.stats[2] += self._image_cohesion(x, y, ax, ay)
         ay -= p.g
         p_csf = 0.0
         if self.st_on and p.st_model == "csf":
@@ -262,16 +272,41 @@ class Simulation:
         change it caused (J/m: gravity and, for the pair surface-tension model, the pair
         potential), which the energy budget books as numerical work."""
         p = self.p
+        nwx, nwy = self._wall_normals() if p.shift_wall == "tangential" else (self._no_normal, self._no_normal)
         de, big = shift_particles(self.x, self.y, self.u, self.v, self.gcx, self.gcy,
                                   self.rho_sum, self.m, p.rho0, self.h, p.dx, dt, p.shift,
-                                  p.shift_max, p.shift_surface, p.g)
+                                  p.shift_max, p.shift_surface, p.g, nwx, nwy)
         self.shift_max_dx = max(self.shift_max_dx, big)
         if self.st_pair:
             # shifting moves particles without work: book the change of the pair potential
             # (the last rate evaluation was at the unshifted end-of-step positions)
             X, Y, *_, K = self._assemble(self.x, self.y, self.u, self.v, self.rho)
-            de += pair_potential(X, Y, K, self.h, self.st_pair, p.st_adhesion) - self.last["e_coh"]
+            de += pair_potential(X, Y, K, self.h, self.st_pair, 0.0 if self.st_mirror else p.st_adhesion)
+            if self.st_mirror:
+                de += self._image_cohesion(self.x, self.y, np.zeros(self.nf), np.zeros(self.nf))
+            de -= self.last["e_coh"]
         return de
+
+    def _image_cohesion(self, x, y, ax, ay):
+        """Pair cohesion with the mirror images of the fluid (:func:`sph.cohesion.image_cohesion`),
+        added to ``ax``, ``ay``; returns its energy."""
+        _, xi, yi, _, _ = make_images(self.scene.walls, x, y, x, y, 2.0 * self.h, "mirror")
+        return image_cohesion(x, y, self.m, xi, yi, self.h, self.st_pair, ax, ay)
+
+    def _wall_normals(self):
+        """Unit wall normal (into the fluid) of every fluid particle within 2h of a wall line,
+        zero elsewhere (``shift_wall='tangential'``; the nearest wall wins at a corner)."""
+        nx = np.zeros(self.nf)
+        ny = np.zeros(self.nf)
+        best = np.full(self.nf, 2.0 * self.h)
+        for w in self.scene.walls:
+            d = w.side * (w.normal_coord(self.x, self.y) - w.pos)
+            t = w.tangent_coord(self.x, self.y)
+            sel = (d >= -self.p.dx) & (d < best) & (t >= w.lo - 2.0 * self.h) & (t <= w.hi + 2.0 * self.h)
+            best[sel] = np.maximum(d[sel], 0.0)
+            (ny if w.axis == 0 else nx)[sel] = w.side
+            (nx if w.axis == 0 else ny)[sel] = 0.0
+        return nx, ny
 
     def load_frame(self, ds, k):
         """Set the state to output frame ``k`` of a dataset of this scene and evaluate rates
