@@ -28,6 +28,9 @@ import os
 import numpy as np
 
 T_CONTACT = 0.0191
+#: every variant (the default one too) on the per-evaluation cell list: the diagnosis options are
+#: implemented there only (sph.solver.CELL_LIST_ONLY), so all variants share one code path
+COMMON = dict(neighbour_skin=0.0)
 BAND = 1.13e-3
 VARIANTS = [
     ("default", {}),
@@ -58,7 +61,7 @@ def run(label, refine, folder, t_end, **extra):
     path = os.path.join(folder, f"{_slug(label)}_r{refine}.nc")
     if os.path.exists(path):
         return xr.load_dataset(path)
-    kw = dict(dict(VARIANTS)[label], **extra)
+    kw = dict(COMMON, **dict(VARIANTS)[label], **extra)
     ds = run_scene(get_scene("droplet-physical", refine=refine, t_end=t_end, **kw))
     write_netcdf(ds, path)
     return ds
@@ -106,7 +109,7 @@ def forces(ds, label, refine, times=(0.022, 0.024)):
     """Vertical acceleration parts and shift velocity of the bin-lowest lamella particles."""
     from trackbench.sph.scenes import get_scene
     from trackbench.sph.solver import Simulation
-    kw = dict(VARIANTS)[label]
+    kw = dict(COMMON, **dict(VARIANTS)[label])
     res = {}
     for t in times:
         k = int(np.argmin(np.abs(ds.time.values - t)))

@@ -21,6 +21,7 @@ from .neighbours import build_cells, cell_x_order
 from .adami import dummy_particles, wall_state
 from .rates import (compute_rates, assemble, assemble_dummies, state_check, N_POWER, NS, NA,
                     P_VISC, P_ST, P_IMAGE, P_TENSILE, P_DELTA, P_AV)
+from .params import SPHParams
 from .shifting import shift_particles
 from . import verlet
 
@@ -29,6 +30,10 @@ from trackbench.nonfinite import NonFiniteState
 
 #: The SPH name of :class:`trackbench.nonfinite.NonFiniteState` (one error type for a blown-up run).
 NonFiniteError = NonFiniteState
+#: Film-gap diagnosis options (results/droplet.md sec. 7) implemented in :func:`sph.rates.compute_rates`
+#: and the cell-list assembly only; any other value than the default needs ``neighbour_skin=0``.
+#: (``shift_wall`` acts in :func:`sph.shifting.shift_particles`, which both neighbour paths share.)
+CELL_LIST_ONLY = ("st_wetting", "wall_body_force", "wall_slip", "delta_wall")
 #: Largest |energy budget residual| (relative to the initial total energy) of a run that has not blown up:
 #: a closure error of the whole initial energy means the integration no longer describes the physics.
 ENERGY_BLOWUP = 1.0
@@ -41,6 +46,11 @@ class Simulation:
         self.scene = scene
         p = self.p = scene.params
         p.validate()
+        cell_only = [k for k in CELL_LIST_ONLY if getattr(p, k) != getattr(SPHParams, k)]
+        if cell_only and p.neighbour_skin > 0:
+            raise ValueError(f"{', '.join(f'{k}={getattr(p, k)!r}' for k in cell_only)} is implemented only on the "
+                             f"per-evaluation cell list, not on the Verlet list: use neighbour_skin=0 "
+                             f"(got neighbour_skin={p.neighbour_skin:g})")
         if p.c0 == 0.0:
             p.c0 = float(sound_speed(p.v_max, p.compression))
         if p.wall_d == 0.0:
