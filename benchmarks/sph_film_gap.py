@@ -24,6 +24,7 @@ the frame with the term switched off), and the effective vertical velocity of pa
 import argparse
 import json
 import os
+import sys
 
 import numpy as np
 
@@ -47,6 +48,10 @@ VARIANTS = [
     ("delta 0", dict(delta=0.0)),
     ("mirror wetting", dict(st_wetting="mirror")),
 ]
+
+
+#: the measures kept frame by frame in the JSON (all of them enter ``mean_21_to_end``)
+FRAME_KEYS = ("t_ms", "lowest_median", "lowest_q90", "q05", "gap_10mm", "gap_20mm", "base_3dx_mm", "extent_mm")
 
 
 def _slug(label):
@@ -178,13 +183,31 @@ def analyse(ds, label, refine):
         g["base_3dx_mm"] = float(ds.base_radius.values[k] * 1e3)
         rows.append(g)
     keys = [k for k in rows[0] if k != "t_ms"]
+    at = {}
+    for t_ms in (22.0, 24.0):
+        r = min(rows, key=lambda r: abs(r["t_ms"] - t_ms))
+        if abs(r["t_ms"] - t_ms) < 0.13:
+            at[f"{t_ms:.0f}ms"] = {k: r[k] for k in ("lowest_median", "lowest_q90", "q05", "base_3dx_mm",
+                                                     "extent_mm")}
     late = [r for r in rows if r["t_ms"] >= 21.0 - 1e-6]
     mean = {k: float(np.nanmean([r[k] for r in late])) for k in keys}
     return dict(refine=refine, dx_mm=dx * 1e3, status=ds.attrs["status"], steps=int(ds.attrs["steps"]),
                 runtime_s=float(ds.attrs["runtime_s"]), shift_work=float(ds.energy_shift.values[-1]),
                 reflections=int(ds.attrs.get("n_wall_reflections", 0)),
                 residual_max=float(ds.attrs["energy_residual_max"]),
-                mean_21_to_end=mean, frames=rows, forces=forces(ds, label, refine))
+                mean_21_to_end=mean, at=at, frames={k: [r[k] for r in rows] for k in FRAME_KEYS},
+                forces=forces(ds, label, refine))
+
+
+def _round(obj, digits=4):
+    """Floats to ``digits`` significant digits (the JSON stays small; the runs are in DIR)."""
+    if isinstance(obj, float):
+        return float(f"{obj:.{digits}g}") if np.isfinite(obj) else obj
+    if isinstance(obj, dict):
+        return {k: _round(v, digits) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_round(v, digits) for v in obj]
+    return obj
 
 
 def main(argv=None):
@@ -199,9 +222,14 @@ def main(argv=None):
     os.makedirs(a.out, exist_ok=True)
     path = os.path.join(a.out, "sph_film_gap.json")
     table = {}
+    commands = []
     if os.path.exists(path):
         with open(path) as f:
-            table = json.load(f).get("runs", {})
+            old = json.load(f)
+        table, commands = old.get("runs", {}), old.get("commands", [])
+    command = " ".join(["python -m benchmarks.sph_film_gap"] + list(sys.argv[1:] if argv is None else argv))
+    if command not in commands:
+        commands.append(command)
     labels = a.only or [v[0] for v in VARIANTS]
     for r in a.levels:
         for label in labels:
@@ -210,7 +238,8 @@ def main(argv=None):
             table.setdefault(label, {})[f"refine{r}"] = row
             m = row["mean_21_to_end"]
             f = row["forces"].get("24ms", {})
-            print(f"r{r} {label:26s} lowest median {m['lowest_median']:.2f} q90 {m['lowest_q90']:.2f} "
+            at = "".join(f"{k} {v['lowest_median']:.2f}/{v['lowest_q90']:.2f} " for k, v in row["at"].items())
+            print(f"r{r} {label:26s} {at}| 21-end lowest median {m['lowest_median']:.2f} q90 {m['lowest_q90']:.2f} "
                   f"q05 {m['q05']:.2f} gap10 {m['gap_10mm']:.2f} gap15 {m['gap_15mm']:.2f} "
                   f"gap20 {m['gap_20mm']:.2f} base {m['base_3dx_mm']:.1f} ext {m['extent_mm']:.1f} "
                   f"p_low {m['p_low']:.0f} p_film {m['p_film']:.0f} | 24ms a_p {f.get('a_pressure', np.nan):.0f} "
@@ -218,9 +247,9 @@ def main(argv=None):
                   f"v {f.get('v', np.nan):.3f} v_shift {f.get('v_shift', np.nan):.3f} "
                   f"({row['runtime_s']:.0f} s)", flush=True)
             from trackbench.compare.io import write_json
-            write_json(dict(command="python -m benchmarks.sph_film_gap --runs out/sph_film_gap --levels 1 2",
-                            t_end_s=a.t_end, units="heights in dx of the level; accelerations m/s^2; "
-                            "velocities m/s; pressures Pa", runs=table), path)
+            write_json(dict(commands=commands, t_end_s=a.t_end, frames="one list per measure, frame by frame",
+                            units="heights in dx of the level; accelerations m/s^2; velocities m/s; pressures Pa",
+                            runs=_round(table)), path)
     return 0
 
 
