@@ -3,7 +3,7 @@
 The default level set (HJ-WENO5, advective form, node velocity the mean of the two face
 velocities; :mod:`.weno`, :func:`.weno.advect_stage_hj`) reads the node velocities ``un``,
 ``vn`` of the band's nodes and of no others. A field that declares nothing about its time
-dependence (:func:`trackbench.trackers.vof.band_courant.undeclared`) is evaluated afresh at each
+dependence (:func:`trackbench.trackers.vof.band_courant.band_kind`) is evaluated afresh at each
 of the three Runge-Kutta stages; on the whole extended grid that is a numpy evaluation at every
 corner, about 20 times the cost of the band's step at 256^2. Here it is evaluated only at the
 corners of the band's rows (or the midpoints of their faces), with the VOF trackers' band

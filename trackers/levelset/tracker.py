@@ -39,8 +39,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from trackbench.flows import Grid, VelocityField
-from trackbench.trackers.vof.band_courant import undeclared
+from trackbench.flows import Grid
+from trackbench.trackers.vof.band_courant import band_kind
 
 from ..base import Parameter, Tracker
 from ..registry import register
@@ -242,8 +242,9 @@ class LevelSet(Tracker):
             return self._vel
         self._vel_on_band = False
         band_form = self._band_form()
+        kind = band_kind(flow)[0] if band_form else None
         sep = flow.separable()
-        if band_form and sep is None and undeclared(flow):
+        if kind == "undeclared":
             out = None
             if self.band_velocity and flow is not self._band_refused:
                 out = self._band_nodes_now().evaluate(flow, t)
@@ -266,8 +267,7 @@ class LevelSet(Tracker):
             # advective form, face velocities otherwise; on the band's nodes only where the
             # amplitude changes at every time (a piecewise field's arrays are reused across
             # band rebuilds, so they stay whole).
-            if (band_form and self.band_velocity and flow.time_dependent
-                    and type(flow).field_key is VelocityField.field_key):
+            if kind == "separable" and self.band_velocity:
                 self._vel = (None, None, umax * abs(a)) + self._band_nodes_now().scale(un, vn, a)
                 self._vel_on_band = True
             elif self.formcode == 1 and self.order == 5:

@@ -35,16 +35,25 @@ from numba import njit
 from trackbench.flows import VelocityField
 
 
-def undeclared(flow) -> bool:
-    """Whether ``flow`` is evaluated afresh at every step by :meth:`VelocityField.face_velocities` itself.
+def band_kind(flow):
+    """How a band may take ``flow``'s velocities: ``("undeclared", None)``, ``("separable", (steady,
+    amplitude))`` or ``(None, None)`` (the whole grid's cached path).
 
-    True for a field that declares nothing (time-dependent, the base class's ``field_key``, not
-    separable) and does not override ``face_velocities``: only then is the band evaluation the
-    same computation as the whole-grid one. Any declared field keeps its own cached path.
+    Both band forms need a field that changes at every time (``time_dependent`` and the base
+    class's ``field_key``: a piecewise-steady field keeps its whole-grid faces, reused across
+    band rebuilds). ``separable``: ``a(t) u_s``, whose steady part is scaled on the band.
+    ``undeclared``: a field that declares nothing else and does not override
+    ``face_velocities``, so that evaluating it on the band is the whole-grid computation.
     """
     cls = type(flow)
-    return (bool(flow.time_dependent) and getattr(cls, "field_key", None) is VelocityField.field_key
-            and getattr(cls, "face_velocities", None) is VelocityField.face_velocities and flow.separable() is None)
+    if not flow.time_dependent or getattr(cls, "field_key", None) is not VelocityField.field_key:
+        return None, None
+    sep = flow.separable()
+    if sep is not None:
+        return "separable", sep
+    if getattr(cls, "face_velocities", None) is VelocityField.face_velocities:
+        return "undeclared", None
+    return None, None
 
 
 @njit(cache=True)

@@ -43,12 +43,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from trackbench.flows import VelocityField, cell_fractions
+from trackbench.flows import cell_fractions
 
 from ..base import Parameter, Tracker
 from .active import (SNAP, ActiveSet, apply_fluxes_on, clip_cell, clip_on, donor_fluxes_on,  # noqa: F401
                      fraction_at, indicator_on)
-from .band_courant import BandCourant, undeclared
+from .band_courant import BandCourant, band_kind
 
 
 @njit(cache=True, fastmath={"reassoc", "nsz", "contract"})
@@ -161,7 +161,7 @@ class SplitVOF(Tracker):
     #: reads (1 for the donor-flux methods, 3 for FCT); None: not declared, so a field is always
     #: evaluated on the whole grid.
     courant_level = None
-    #: Evaluate a field that declares nothing (trackers/vof/band_courant.py: ``undeclared``) only on
+    #: Evaluate a field that declares nothing (trackers/vof/band_courant.py: ``band_kind``) only on
     #: the faces of ``courant_level`` in active mode (bitwise the same field). Set it to False on an
     #: instance to force the whole-grid evaluation (the cross-check of tests/test_vof_active.py).
     band_velocity = True
@@ -230,24 +230,21 @@ class SplitVOF(Tracker):
         """``(ax, ay, hx)`` of an undeclared or separable field on the faces the sweeps of this step
         read, or None.
 
-        Only in active mode, with ``band_velocity`` on, ``courant_level`` declared and the field
-        :func:`trackers.vof.band_courant.undeclared` (evaluated there) or separable with a new
-        amplitude at every step (its steady part's Courant numbers scaled there); ``hx = 0.5 ax``
+        Only in active mode, with ``band_velocity`` on, ``courant_level`` declared and a field of a
+        :func:`trackers.vof.band_courant.band_kind` (undeclared: evaluated there; separable: its
+        steady part's Courant numbers scaled there); ``hx = 0.5 ax``
         for Strang's half sweeps (None otherwise). Every other face holds NaN
         (trackers/vof/band_courant.py), so the arrays serve this step's sweeps only;
         :meth:`face_courant` gives the whole grid.
         """
         if self.active is None or not self.band_velocity or self.courant_level is None:
             return None
-        # A separable field that is not piecewise steady (whose field_key is the time): its faces
-        # change every step, so only the band's are scaled. A piecewise one keeps its cached faces.
-        sep = (flow.separable() if flow.time_dependent and type(flow).field_key is VelocityField.field_key
-               else None)
-        if sep is None and (not undeclared(flow) or flow is getattr(self, "_band_refused", None)):
+        kind, sep = band_kind(flow)
+        if kind is None or (kind == "undeclared" and flow is getattr(self, "_band_refused", None)):
             return None
         if self._band is None:
             self._band = BandCourant(self.grid, half=self.params.get("split") == "strang")
-        if sep is not None:
+        if kind == "separable":
             # a(t) u_s: only the band's faces scaled, as np.multiply(su, a) would give them.
             su, sv = self.steady_courant(sep[0], dt)
             return self._band.scale(su, sv, float(sep[1](t)), self.active, self.courant_level)
