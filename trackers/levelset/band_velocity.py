@@ -53,21 +53,13 @@ def runs_table(rows, ny):
 def node_velocities(u, v, rows, un, vn):
     """``un``, ``vn`` at the nodes of ``rows`` from the face velocities ``u`` (ny, nx + 1) and
     ``v`` (ny + 1, nx): the means of the two faces, in the whole grid's order of operations.
-    Returns :func:`band_speed` of the result, taken in the same pass."""
-    top = 0.0
+    Returns :func:`band_speed` of the result (the same function the whole-grid path measures with)."""
     for k in range(rows.shape[0]):
         j = rows[k, 0]
-        i0 = rows[k, 1]
-        i1 = rows[k, 2]
-        for i in range(i0, i1 + 1):
-            top = max(top, abs(u[j, i]))
-        for i in range(i0, i1):
-            a = 0.5 * (u[j, i + 1] + u[j, i])
-            b = 0.5 * (v[j + 1, i] + v[j, i])
-            un[j, i] = a
-            vn[j, i] = b
-            top = max(top, abs(v[j, i]), abs(v[j + 1, i]), abs(a), abs(b))
-    return top
+        for i in range(rows[k, 1], rows[k, 2]):
+            un[j, i] = 0.5 * (u[j, i + 1] + u[j, i])
+            vn[j, i] = 0.5 * (v[j + 1, i] + v[j, i])
+    return band_speed(u, v, un, vn, rows)
 
 
 @njit(cache=True)
