@@ -23,7 +23,7 @@ import math
 
 from numba import njit
 
-from .kernels import w_cubic_q
+from .kernels import dw_cubic_q, w_cubic_q
 from .neighbours import build_cells, stencil_block
 
 
@@ -120,11 +120,7 @@ def image_cohesion(x, y, m, xi, yi, h, strength, ax, ay):
                     r = math.sqrt(r2)
                     q = r * hinv
                     e -= 0.5 * strength * w_cubic_q(q, wnorm)
-                    if q < 1.0:
-                        dwdr = dwnorm * (-3.0 * q + 2.25 * q * q)
-                    else:
-                        tq = 2.0 - q
-                        dwdr = -dwnorm * 0.75 * tq * tq
+                    dwdr = dw_cubic_q(q, dwnorm)
                     sx += dwdr * dx / r
                     sy += dwdr * dy / r
         ax[i] += strength * sx / m[i]

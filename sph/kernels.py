@@ -37,6 +37,16 @@ def w_cubic_q(q, wnorm):
 
 
 @njit(cache=True, inline="always")
+def dw_cubic_q(q, dwnorm):
+    """Radial derivative dW/dr from ``q = r / h`` (``0 <= q < 2``) and ``dwnorm = wnorm / h``:
+    :func:`dw_cubic` for pair loops that hoist ``1 / h`` and the normalisation, as :func:`w_cubic_q`."""
+    if q < 1.0:
+        return dwnorm * (-3.0 * q + 2.25 * q * q)
+    tq = 2.0 - q
+    return -dwnorm * 0.75 * tq * tq
+
+
+@njit(cache=True, inline="always")
 def dw_cubic(r, h):
     """Radial derivative dW/dr (negative inside the support); grad_i W_ij = dW/dr * r_ij / r."""
     q = r / h
