@@ -37,59 +37,51 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 
 @njit(cache=True)
-def _lists(x, y, rcut):
-    """Half and full CSR lists of the pairs closer than ``rcut`` (cell list, cells of size rcut)."""
-    n = x.shape[0]
-    x0, y0 = x.min(), y.min()
-    ncx = int((x.max() - x0) / rcut) + 1
-    ncy = int((y.max() - y0) / rcut) + 1
-    cell = np.empty(n, np.int64)
-    cnt = np.zeros(ncx * ncy + 1, np.int64)
+def _mirror(start, nbr, n):
+    """The full CSR list (each pair under both its points) from a half list."""
+    deg = np.zeros(n + 1, np.int64)
     for i in range(n):
-        c = int((y[i] - y0) / rcut) * ncx + int((x[i] - x0) / rcut)
-        cell[i] = c
-        cnt[c + 1] += 1
-    for c in range(ncx * ncy):
-        cnt[c + 1] += cnt[c]
-    order = np.empty(n, np.int64)
-    fill = cnt[:-1].copy()
+        deg[i + 1] += start[i + 1] - start[i]
+        for e in range(start[i], start[i + 1]):
+            deg[nbr[e] + 1] += 1
     for i in range(n):
-        order[fill[cell[i]]] = i
-        fill[cell[i]] += 1
-    r2 = rcut * rcut
-    hstart = np.zeros(n + 1, np.int64)
-    fstart = np.zeros(n + 1, np.int64)
-    hn = np.empty(n * 40, np.int64)
-    fn = np.empty(n * 80, np.int64)
-    hk = 0
-    fk = 0
+        deg[i + 1] += deg[i]
+    fill = deg[:-1].copy()
+    out = np.empty(deg[n], np.int64)
     for i in range(n):
-        cx = int((x[i] - x0) / rcut)
-        cy = int((y[i] - y0) / rcut)
-        for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            for xx in range(max(cx - 1, 0), min(cx + 2, ncx)):
-                c = yy * ncx + xx
-                for a in range(cnt[c], cnt[c + 1]):
-                    j = order[a]
-                    if j == i:
-                        continue
-                    dx = x[i] - x[j]
-                    dy = y[i] - y[j]
-                    if dx * dx + dy * dy < r2:
-                        fn[fk] = j
-                        fk += 1
-                        if j > i:
-                            hn[hk] = j
-                            hk += 1
-        hstart[i + 1] = hk
-        fstart[i + 1] = fk
-    return hstart, hn[:hk].copy(), fstart, fn[:fk].copy()
+        for e in range(start[i], start[i + 1]):
+            j = nbr[e]
+            out[fill[i]] = j
+            fill[i] += 1
+            out[fill[j]] = i
+            fill[j] += 1
+    return deg, out
+
+
+@njit(cache=True, inline="always", fastmath=True)
+def _pair(dx, dy, vx, vy, prr_i, prr_j, rho_i, rho_j, h, hinv, dwnorm, eta2, c0, alpha, beta):
+    """The pair's terms, the same in every structure: ``(tot gx, tot gy, v_ij . grad W)`` with the
+    cubic-spline gradient (both branches and a select), the symmetric pressure term and
+    Monaghan's artificial viscosity."""
+    r2 = dx * dx + dy * dy
+    r = math.sqrt(r2)
+    q = r * hinv
+    tq = 2.0 - q
+    d_in = dwnorm * (-3.0 * q + 2.25 * q * q)
+    d_out = -dwnorm * 0.75 * tq * tq
+    dwdr = d_in if q < 1.0 else d_out
+    gx = dwdr * dx / r
+    gy = dwdr * dy / r
+    mu = h * min(vx * dx + vy * dy, 0.0) / (r2 + eta2)
+    pav = (-alpha * c0 * mu + beta * mu * mu) * 2.0 / (rho_i + rho_j)
+    tot = prr_i + prr_j + pav
+    return tot * gx, tot * gy, vx * gx + vy * gy
 
 
 @njit(cache=True, fastmath=True)
 def rates_half(x, y, u, v, prr, rho, m, start, nbr, h, c0, alpha, beta, ax, ay, dr):
-    wnorm = 10.0 / (7.0 * math.pi * h * h)
-    dwnorm = wnorm / h
+    """Half list: each pair updates both particles (the solver's structure)."""
+    dwnorm = 10.0 / (7.0 * math.pi * h * h) / h
     hinv = 1.0 / h
     eta2 = 0.01 * h * h
     ax[:] = 0.0
@@ -101,27 +93,13 @@ def rates_half(x, y, u, v, prr, rho, m, start, nbr, h, c0, alpha, beta, ax, ay, 
         sr = 0.0
         for e in range(start[i], start[i + 1]):
             j = nbr[e]
-            dx = x[i] - x[j]
-            dy = y[i] - y[j]
-            r2 = dx * dx + dy * dy
-            r = math.sqrt(r2)
-            q = r * hinv
-            tq = 2.0 - q
-            dwdr = dwnorm * (-3.0 * q + 2.25 * q * q) if q < 1.0 else -dwnorm * 0.75 * tq * tq
-            gx = dwdr * dx / r
-            gy = dwdr * dy / r
-            vx = u[i] - u[j]
-            vy = v[i] - v[j]
-            vr = vx * dx + vy * dy
-            mu = h * min(vr, 0.0) / (r2 + eta2)
-            pav = (-alpha * c0 * mu + beta * mu * mu) * 2.0 / (rho[i] + rho[j])
-            tot = prr[i] + prr[j] + pav
-            vg = vx * gx + vy * gy
-            sx -= m[j] * tot * gx
-            sy -= m[j] * tot * gy
+            fx, fy, vg = _pair(x[i] - x[j], y[i] - y[j], u[i] - u[j], v[i] - v[j], prr[i], prr[j], rho[i], rho[j],
+                               h, hinv, dwnorm, eta2, c0, alpha, beta)
+            sx -= m[j] * fx
+            sy -= m[j] * fy
             sr += m[j] * vg
-            ax[j] += m[i] * tot * gx
-            ay[j] += m[i] * tot * gy
+            ax[j] += m[i] * fx
+            ay[j] += m[i] * fy
             dr[j] += m[i] * vg
         ax[i] += sx
         ay[i] += sy
@@ -130,8 +108,8 @@ def rates_half(x, y, u, v, prr, rho, m, start, nbr, h, c0, alpha, beta, ax, ay, 
 
 @njit(cache=True, fastmath=True)
 def rates_full(x, y, u, v, prr, rho, m, start, nbr, h, c0, alpha, beta, ax, ay, dr):
-    wnorm = 10.0 / (7.0 * math.pi * h * h)
-    dwnorm = wnorm / h
+    """Full list: only particle i updated, a gather-and-reduce loop."""
+    dwnorm = 10.0 / (7.0 * math.pi * h * h) / h
     hinv = 1.0 / h
     eta2 = 0.01 * h * h
     for i in range(x.shape[0]):
@@ -142,31 +120,13 @@ def rates_full(x, y, u, v, prr, rho, m, start, nbr, h, c0, alpha, beta, ax, ay, 
         yi = y[i]
         ui = u[i]
         vi = v[i]
-        pi_ = prr[i]
-        ri = rho[i]
         for e in range(start[i], start[i + 1]):
             j = nbr[e]
-            dx = xi - x[j]
-            dy = yi - y[j]
-            r2 = dx * dx + dy * dy
-            r = math.sqrt(r2)
-            q = r * hinv
-            tq = 2.0 - q
-            d_in = dwnorm * (-3.0 * q + 2.25 * q * q)
-            d_out = -dwnorm * 0.75 * tq * tq
-            dwdr = d_in if q < 1.0 else d_out
-            gx = dwdr * dx / r
-            gy = dwdr * dy / r
-            vx = ui - u[j]
-            vy = vi - v[j]
-            vr = vx * dx + vy * dy
-            mu = h * min(vr, 0.0) / (r2 + eta2)
-            pav = (-alpha * c0 * mu + beta * mu * mu) * 2.0 / (ri + rho[j])
-            tot = pi_ + prr[j] + pav
-            mj = m[j]
-            sx -= mj * tot * gx
-            sy -= mj * tot * gy
-            sr += mj * (vx * gx + vy * gy)
+            fx, fy, vg = _pair(xi - x[j], yi - y[j], ui - u[j], vi - v[j], prr[i], prr[j], rho[i], rho[j],
+                               h, hinv, dwnorm, eta2, c0, alpha, beta)
+            sx -= m[j] * fx
+            sy -= m[j] * fy
+            sr += m[j] * vg
         ax[i] = sx
         ay[i] = sy
         dr[i] = sr
@@ -175,25 +135,17 @@ def rates_full(x, y, u, v, prr, rho, m, start, nbr, h, c0, alpha, beta, ax, ay, 
 @njit(cache=True, fastmath=True)
 def rates_half_staged(x, y, u, v, prr, rho, m, start, nbr, h, c0, alpha, beta, ax, ay, dr):
     """``rates_half`` in three passes per particle: gather the neighbours' data into contiguous
-    buffers (scalar), compute every pair's terms over the buffers (a contiguous loop LLVM can
+    buffers (scalar), compute every pair's terms over the buffers (a contiguous loop LLVM could
     vectorise), then reduce for i and scatter to the neighbours (scalar)."""
-    wnorm = 10.0 / (7.0 * math.pi * h * h)
-    dwnorm = wnorm / h
+    dwnorm = 10.0 / (7.0 * math.pi * h * h) / h
     hinv = 1.0 / h
     eta2 = 0.01 * h * h
     width = 0
     for i in range(x.shape[0]):
         width = max(width, start[i + 1] - start[i])
-    bx = np.empty(width)
-    by = np.empty(width)
-    bu = np.empty(width)
-    bv = np.empty(width)
-    bp = np.empty(width)
-    br = np.empty(width)
-    bm = np.empty(width)
-    fx = np.empty(width)
-    fy = np.empty(width)
-    fr = np.empty(width)
+    buf = np.empty((10, width))
+    bx, by, bu, bv, bp, br, bm, fxs, fys, frs = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6], buf[7], \
+        buf[8], buf[9]
     ax[:] = 0.0
     ay[:] = 0.0
     dr[:] = 0.0
@@ -209,46 +161,22 @@ def rates_half_staged(x, y, u, v, prr, rho, m, start, nbr, h, c0, alpha, beta, a
             bp[e] = prr[j]
             br[e] = rho[j]
             bm[e] = m[j]
-        xi = x[i]
-        yi = y[i]
-        ui = u[i]
-        vi = v[i]
-        pi_ = prr[i]
-        ri = rho[i]
         for e in range(k):
-            dx = xi - bx[e]
-            dy = yi - by[e]
-            r2 = dx * dx + dy * dy
-            r = math.sqrt(r2)
-            q = r * hinv
-            tq = 2.0 - q
-            d_in = dwnorm * (-3.0 * q + 2.25 * q * q)
-            d_out = -dwnorm * 0.75 * tq * tq
-            dwdr = d_in if q < 1.0 else d_out
-            gx = dwdr * dx / r
-            gy = dwdr * dy / r
-            vx = ui - bu[e]
-            vy = vi - bv[e]
-            vr = vx * dx + vy * dy
-            mu = h * min(vr, 0.0) / (r2 + eta2)
-            pav = (-alpha * c0 * mu + beta * mu * mu) * 2.0 / (ri + br[e])
-            tot = pi_ + bp[e] + pav
-            fx[e] = tot * gx
-            fy[e] = tot * gy
-            fr[e] = vx * gx + vy * gy
+            fxs[e], fys[e], frs[e] = _pair(x[i] - bx[e], y[i] - by[e], u[i] - bu[e], v[i] - bv[e], prr[i], bp[e],
+                                           rho[i], br[e], h, hinv, dwnorm, eta2, c0, alpha, beta)
         sx = 0.0
         sy = 0.0
         sr = 0.0
         for e in range(k):
-            sx -= bm[e] * fx[e]
-            sy -= bm[e] * fy[e]
-            sr += bm[e] * fr[e]
+            sx -= bm[e] * fxs[e]
+            sy -= bm[e] * fys[e]
+            sr += bm[e] * frs[e]
         mi = m[i]
         for e in range(k):
             j = nbr[s0 + e]
-            ax[j] += mi * fx[e]
-            ay[j] += mi * fy[e]
-            dr[j] += mi * fr[e]
+            ax[j] += mi * fxs[e]
+            ay[j] += mi * fys[e]
+            dr[j] += mi * frs[e]
         ax[i] += sx
         ay[i] += sy
         dr[i] += sr
@@ -271,16 +199,20 @@ def main(argv=None):
     refine = int(re.search(r"-r(\d+)-", name).group(1))
     sp = get_scene("dam-break", refine=refine, **(PAPER_INGREDIENTS if "-paper-" in name else {})).params
     dxp, h = sp.dx, sp.h
-    # cell order, as the solver keeps it
-    key = np.floor((y - y.min()) / (2 * h)) * 1e6 + np.floor((x - x.min()) / (2 * h)) + x / (100 * h)
-    o = np.argsort(key, kind="stable")
+    # cell order, as Simulation.reorder keeps it
+    from trackbench.sph.neighbours import build_cells, cell_x_order
+    from trackbench.sph.verlet import build_list
+    x0, y0, ncx, ncy, _, _, cell = build_cells(x, y, 2.0 * h, 4 * x.size + 64)
+    o = cell_x_order(x, y, x0, y0, cell, ncx, ncy)
     x, y, u, v, rho = (np.ascontiguousarray(q[o]) for q in (x, y, u, v, rho))
     n = x.size
     m = np.full(n, 1000.0 * dxp * dxp)
     c0, alpha, beta = 40.0, 0.1, 0.0
     p = (c0 * c0 * 1000.0 / 7.0) * ((rho / 1000.0) ** 7 - 1.0)
     prr = p / (rho * rho)
-    hs, hn, fs, fn = _lists(x, y, 2.0 * h)
+    # the solver's half list of the pairs within 2h (all fluid), and the same pairs from both sides
+    hs, hn = build_list(x, y, np.zeros(n, np.int64), 2.0 * h, False)
+    fs, fn = _mirror(hs, hn, n)
     variants = (("half", rates_half, hs, hn), ("full", rates_full, fs, fn), ("half-staged", rates_half_staged, hs, hn))
     out = {k[0]: (np.zeros(n), np.zeros(n), np.zeros(n)) for k in variants}
     for name, fn_, s_, nb_ in variants:
