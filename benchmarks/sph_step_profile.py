@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import cProfile
-import json
 import os
 import pstats
 import time
@@ -69,12 +68,11 @@ def main(argv=None):
             print(f"  {row['tottime_s'] / r['steps'] * 1e3:7.3f} ms/step {share:6.1%}  {row['calls'] / r['steps']:5.1f}"
                   f" calls/step  {row['function']} ({row['file']}:{row['line']})")
     if a.json:
-        tmp = a.json + ".tmp"
-        with open(tmp, "w") as f:
-            json.dump(dict(command="NUMBA_NUM_THREADS=1 python -m benchmarks.sph_step_profile "
-                           f"--particles {a.particles} --configs {a.configs} --steps {a.steps}",
-                           load=os.getloadavg(), rows=res), f, indent=1)
-        os.replace(tmp, a.json)
+        from trackbench.compare.io import write_json
+
+        write_json(dict(command="NUMBA_NUM_THREADS=1 python -m benchmarks.sph_step_profile "
+                        f"--particles {a.particles} --configs {a.configs} --steps {a.steps}",
+                        load=os.getloadavg(), rows=res), a.json)
     return 0
 
 
