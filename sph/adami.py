@@ -64,6 +64,31 @@ def wall_state(xf, yf, uf, vf, pf, rf, xw, yw, h, gx, gy, rho0, b, gamma, p_atm,
     no fluid neighbour and takes no part) for every dummy particle.  Returns their count with
     sw > 0.
     """
+    return _wall_state(xf, yf, uf, vf, pf, rf, np.zeros(0), np.zeros(0), xw, yw, h, gx, gy,
+                       rho0, b, gamma, p_atm, pw, rw, uw, vw, sw)
+
+
+@njit(cache=True)
+def wall_state_accel(xf, yf, uf, vf, pf, rf, fx, fy, xw, yw, h, gx, gy, rho0, b, gamma, p_atm,
+                     pw, rw, uw, vw, sw):
+    """:func:`wall_state` with a body force per fluid particle: g + (fx_f, fy_f) in eq. 27.
+
+    Adami et al. 2012 obtain the dummy pressure from the fluid's momentum balance at the wall,
+    grad p = rho (g - a_w), with gravity as the only body force.  A fluid particle near the wall
+    also feels the unbalanced pair cohesion of :mod:`sph.cohesion` (its neighbours above pull
+    harder than the dummies below at adhesion 0.5), a body force of the order sigma / (rho h^2)
+    that grows as the resolution is refined; with it in the balance,
+    p_w = sum_f [p_f + rho_f (g + f_f) . (x_w - x_f)] W_wf / sum_f W_wf (our extension of their
+    eq. 27; f_f = 0 reproduces it).
+    """
+    return _wall_state(xf, yf, uf, vf, pf, rf, fx, fy, xw, yw, h, gx, gy,
+                       rho0, b, gamma, p_atm, pw, rw, uw, vw, sw)
+
+
+@njit(cache=True)
+def _wall_state(xf, yf, uf, vf, pf, rf, fx, fy, xw, yw, h, gx, gy, rho0, b, gamma, p_atm,
+                pw, rw, uw, vw, sw):
+    per_particle = fx.shape[0] > 0
     nw = xw.shape[0]
     nf = xf.shape[0]
     for k in range(nw):
@@ -89,6 +114,7 @@ def wall_state(xf, yf, uf, vf, pf, rf, xw, yw, h, gx, gy, rho0, b, gamma, p_atm,
         s_ry = 0.0
         s_u = 0.0
         s_v = 0.0
+        s_f = 0.0
         for ny in range(max(cy - 1, 0), min(cy + 2, ncy)):
             for nx in range(max(cx - 1, 0), min(cx + 2, ncx)):
                 c = ny * ncx + nx
@@ -107,9 +133,11 @@ def wall_state(xf, yf, uf, vf, pf, rf, xw, yw, h, gx, gy, rho0, b, gamma, p_atm,
                     s_ry += rf[f] * dy * w
                     s_u += uf[f] * w
                     s_v += vf[f] * w
+                    if per_particle:
+                        s_f += rf[f] * (fx[f] * dx + fy[f] * dy) * w
         if s_w > 0.0:
             active += 1
-            p = (s_p + gx * s_rx + gy * s_ry) / s_w
+            p = (s_p + gx * s_rx + gy * s_ry + s_f) / s_w
             pw[k] = p
             base = 1.0 + (p - p_atm) / b
             rw[k] = rho0 * (max(0.5, base)) ** inv_gamma

@@ -21,6 +21,7 @@ static contact angle cos(theta) = 2 adhesion - 1 (adhesion = 0.5: 90 degrees, ne
 """
 import math
 
+import numpy as np
 from numba import njit
 
 from .kernels import dw_cubic_q, w_cubic_q
@@ -126,3 +127,59 @@ def image_cohesion(x, y, m, xi, yi, h, strength, ax, ay):
         ax[i] += strength * sx / m[i]
         ay[i] += strength * sy / m[i]
     return e
+
+
+@njit(cache=True)
+def cohesion_accel(x, y, m, near, xd, yd, h, strength, adhesion, ax, ay):
+    """Pair-cohesion acceleration of the fluid particles flagged ``near`` (others get 0), in place.
+
+    The same force as the rate kernel's cohesion (:func:`sph.rates.compute_rates`,
+    F_i = s sum_j grad_i W_ij, at ``adhesion`` s with the Adami dummies at ``xd``, ``yd``), summed
+    on its own so that the wall extrapolation (:func:`sph.adami.wall_state_accel`) can put it in
+    the dummies' force balance before the rate pass.  Only the fluid near a wall needs it.
+    """
+    nf = x.shape[0]
+    nd = xd.shape[0]
+    for i in range(nf):
+        ax[i] = 0.0
+        ay[i] = 0.0
+    n = nf + nd
+    if nf == 0 or strength == 0.0:
+        return
+    X = np.empty(n)
+    Y = np.empty(n)
+    X[:nf] = x
+    Y[:nf] = y
+    X[nf:] = xd
+    Y[nf:] = yd
+    x0, y0, ncx, ncy, start, order, cell = build_cells(X, Y, 2.0 * h, 4 * n + 64)
+    r2cut = 4.0 * h * h
+    hinv = 1.0 / h
+    dwnorm = 10.0 / (7.0 * math.pi * h * h) * hinv
+    for i in range(nf):
+        if not near[i]:
+            continue
+        cx = min(max(int((x[i] - x0) / cell), 0), ncx - 1)
+        cy = min(max(int((y[i] - y0) / cell), 0), ncy - 1)
+        sx = 0.0
+        sy = 0.0
+        for ny in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            for nx in range(max(cx - 1, 0), min(cx + 2, ncx)):
+                c = ny * ncx + nx
+                for a in range(start[c], start[c + 1]):
+                    j = order[a]
+                    if j == i:
+                        continue
+                    dx = x[i] - X[j]
+                    dy = y[i] - Y[j]
+                    r2 = dx * dx + dy * dy
+                    if r2 >= r2cut or r2 == 0.0:
+                        continue
+                    r = math.sqrt(r2)
+                    f = dw_cubic_q(r * hinv, dwnorm) / r
+                    if j >= nf:
+                        f *= adhesion
+                    sx += f * dx
+                    sy += f * dy
+        ax[i] = strength * sx / m[i]
+        ay[i] = strength * sy / m[i]

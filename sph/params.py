@@ -98,6 +98,7 @@ class SPHParams:
     wall_reflect: bool = True      # adami: mirror particles that cross a wall line back (counted)
     wall_body_force: bool = True   # adami: hydrostatic term g . sum rho_f r_wf W in the dummy pressure
     wall_slip: str = "no-slip"     # adami viscous wall: no-slip (2 u_wall - u~) | free-slip (u~)
+    wall_cohesion_balance: bool = False  # adami + pair: near-wall cohesion in the dummy pressure (sph.adami)
     # beyond the paper
     delta: float = 0.0             # delta-SPH coefficient, 0.1 typical
     delta_form: str = "molteni"    # molteni (Molteni & Colagrossi 2009) | antuono (Antuono et al. 2010)

@@ -6,7 +6,8 @@
 * ``droplet-water`` - the same with water's sigma = 0.0728 N/m.
 * ``droplet-physical`` - the same drop with water's properties and a physical configuration
   (:data:`PHYSICAL`): sigma = 0.0728 N/m as a force (pairwise cohesion, :mod:`sph.cohesion`,
-  with neutral wetting: 90-degree contact angle), mu = 1e-3
+  with neutral wetting: 90-degree contact angle, and the cohesion on the fluid near the wall in the
+  wall pressure's force balance, ``wall_cohesion_balance``), mu = 1e-3
   Pa s, no artificial viscosity, delta-SPH (Antuono et al. 2010), particle shifting (Lind et al.
   2012), the generalised wall of Adami et al. 2012 on a 160 mm wall, adaptive dt, c0 = 40 m/s, and
   a start from the analytic free fall just before contact.
@@ -137,7 +138,7 @@ def droplet_physical(refine=1, **over):
     """Water drop, physical configuration (:data:`PHYSICAL`, module docstring)."""
     base = dict(PHYSICAL, st_model="pair", st_adhesion=0.5, surface_method="marrone",
                 mu=1.0e-3, v_max=4.0, cfl=0.125, t_end=0.030, output_every=2.5e-4,
-                wall_length=0.16)
+                wall_length=0.16, wall_cohesion_balance=True)
     over.setdefault("sigma", 0.0728)
     return _droplet("droplet-physical", over.pop("sigma"), refine, base=base, auto_start=True,
                     **over)

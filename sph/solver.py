@@ -12,13 +12,13 @@ import time
 import numpy as np
 
 from . import surface as surf
-from .cohesion import cohesion_strength, image_cohesion, pair_potential
+from .cohesion import cohesion_accel, cohesion_strength, image_cohesion, pair_potential
 from .boundary import make_images, below_wall, reflect_through_walls
 from .energy import Budget, stored
 from .eos import tait_b, tait_pressure, sound_speed
 from .integrate import Leapfrog, step_bounds
 from .neighbours import build_cells, cell_x_order
-from .adami import dummy_particles, wall_state
+from .adami import dummy_particles, wall_state, wall_state_accel
 from .rates import (compute_rates, assemble, assemble_dummies, state_check, N_POWER, NS, NA,
                     P_VISC, P_ST, P_IMAGE, P_TENSILE, P_DELTA, P_AV)
 from .params import SPHParams
@@ -77,6 +77,7 @@ class Simulation:
         nd = self.dwx.size
         # extrapolated dummy state: p, rho, no-slip u, v, Shepard sum (0 = inactive)
         self.dstate = tuple(np.zeros(nd) for _ in range(5))
+        self._scratch_dstate = None          # dummy state of position-only assemblies
         self.m_dummy = p.rho0 * p.dx * p.dx
         self.n_dummy_active = 0
         self.shift_max_dx = 0.0
@@ -99,6 +100,9 @@ class Simulation:
         self.st_detect = self.st_on and p.st_model in ("paper", "csf")
         # pair model, 90 degrees: cohesion with the fluid's mirror images instead of the dummies
         self.st_mirror = bool(self.st_pair) and self.adami and p.st_wetting == "mirror" and bool(scene.walls)
+        # pair model on dummies: their pressure balances the cohesion on the fluid near the wall
+        self.st_wall_balance = (bool(self.st_pair) and self.adami and not self.st_mirror
+                                and p.wall_cohesion_balance and self.dwx.size > 0)
         self.n_images = 0
         self.ids = np.arange(self.nf)        # original index of the particle now stored at k
         self.n_reorders = 0
@@ -107,11 +111,14 @@ class Simulation:
         self.n_list_builds = 0
 
     # ------------------------------------------------------------------ physics
-    def _assemble(self, x, y, u, v, rho):
-        """All-particle arrays (fluid, images, wall) for the rate kernel, in reused buffers."""
+    def _assemble(self, x, y, u, v, rho, positions_only=False):
+        """All-particle arrays (fluid, images, wall) for the rate kernel, in reused buffers.
+
+        ``positions_only``: the caller uses the positions and kinds only (cell sort, the shift's
+        pair potential), so the dummies' state may skip the cohesion balance and is not kept."""
         p, nf = self.p, self.nf
         if self.adami:
-            return self._assemble_adami(x, y, u, v, rho)
+            return self._assemble_adami(x, y, u, v, rho, positions_only)
         if p.images and self.scene.walls:
             src, xi, yi, ui, vi = make_images(self.scene.walls, x, y, u, v, 2.0 * self.h,
                                               p.image_velocity)
@@ -137,13 +144,24 @@ class Simulation:
             self._work = np.empty((cap, NS + NA))
         return self._bufs
 
-    def _assemble_adami(self, x, y, u, v, rho):
+    def _assemble_adami(self, x, y, u, v, rho, positions_only=False):
         """Fluid plus the Adami dummy particles near it, with their extrapolated state."""
         p, nf = self.p, self.nf
         pw, rw, uw, vw, sw = self.dstate
-        self.n_dummy_active = wall_state(x, y, u, v, self.p_eos, rho, self.dwx, self.dwy, self.h,
-                                         0.0, -p.g if p.wall_body_force else 0.0, p.rho0, self.b,
-                                         p.gamma, p.p_atm, pw, rw, uw, vw, sw)
+        if positions_only and self.st_wall_balance:
+            # which dummies take part does not depend on the balance (Shepard sum > 0)
+            if self._scratch_dstate is None:
+                self._scratch_dstate = tuple(np.zeros(self.dwx.size) for _ in range(5))
+            pw, rw, uw, vw, sw = self._scratch_dstate
+        gy = -p.g if p.wall_body_force else 0.0
+        if self.st_wall_balance and not positions_only:
+            fx, fy = self._wall_cohesion(x, y)
+            self.n_dummy_active = wall_state_accel(x, y, u, v, self.p_eos, rho, fx, fy, self.dwx, self.dwy,
+                                                   self.h, 0.0, gy, p.rho0, self.b, p.gamma, p.p_atm,
+                                                   pw, rw, uw, vw, sw)
+        else:
+            self.n_dummy_active = wall_state(x, y, u, v, self.p_eos, rho, self.dwx, self.dwy, self.h,
+                                             0.0, gy, p.rho0, self.b, p.gamma, p.p_atm, pw, rw, uw, vw, sw)
         if p.wall_slip == "free-slip":
             # the viscous term sees the fluid's own extrapolated velocity u~: no shear at the wall
             np.negative(uw, out=uw)
@@ -217,8 +235,22 @@ class Simulation:
         verlet.compact_list(S, nl["n"], nl["start"], nl["nbr"], 2.0 * h, start, nbr)
         if self.adami:
             pw, rw, uw, vw, sw = self.dstate
+            fx = fy = self._no_normal
+            if self.st_wall_balance:
+                fx, fy = np.empty(nf), np.empty(nf)
+                near, pull = self._near_wall(x, y)
+                rows = np.flatnonzero(pull)
+                if rows.size:
+                    # with the dummies within 2h of that fluid's bounding box
+                    xk, yk = x[rows], y[rows]
+                    dwx, dwy = self.dwx, self.dwy
+                    d = np.flatnonzero((dwx > xk.min() - 2.0 * h) & (dwx < xk.max() + 2.0 * h)
+                                       & (dwy > yk.min() - 2.0 * h) & (dwy < yk.max() + 2.0 * h))
+                    rows = np.concatenate([rows, nf + d])
+                verlet.cohesion_list(S, nf, start, nbr, rows, h, self.st_pair, p.st_adhesion, near, fx, fy)
             self.n_dummy_active = verlet.wall_state_list(S, nf, start, nbr, h, 0.0, -p.g, p.rho0, self.b,
-                                                         p.gamma, p.p_atm, self.m_dummy, pw, rw, uw, vw, sw)
+                                                         p.gamma, p.p_atm, self.m_dummy, pw, rw, uw, vw, sw,
+                                                         fx, fy)
             self.n_images = self.n_dummy_active
         verlet.rates_list(S, nl["n"], nf, start, nbr, h, p.c0, p.alpha, p.beta, p.phi_factor, p.mu, p.wall_d,
                           p.wall_r0_factor * p.dx, p.wall_n1, p.wall_n2, p.delta, p.tensile_eps, p.dx,
@@ -283,7 +315,7 @@ class Simulation:
         ``ids`` records the original index, so outputs can be mapped back
         (:meth:`original_order`).  Returns the permutation.
         """
-        X, Y, *_ = self._assemble(self.x, self.y, self.u, self.v, self.rho)
+        X, Y, *_ = self._assemble(self.x, self.y, self.u, self.v, self.rho, positions_only=True)
         x0, y0, ncx, ncy, _, _, cell = build_cells(X, Y, 2.0 * self.h, 4 * X.size + 64)
         perm = cell_x_order(self.x, self.y, x0, y0, cell, ncx, ncy)
         self.permute(perm, lf)
@@ -368,12 +400,53 @@ class Simulation:
         if self.st_pair:
             # shifting moves particles without work: book the change of the pair potential
             # (the last rate evaluation was at the unshifted end-of-step positions)
-            X, Y, *_, K = self._assemble(self.x, self.y, self.u, self.v, self.rho)
-            de += pair_potential(X, Y, K, self.h, self.st_pair, 0.0 if self.st_mirror else p.st_adhesion)
+            if p.neighbour_skin > 0 and self.adami and not self.st_mirror:
+                # on the Verlet list (rebuilt here if the shift moved a particle too far; the
+                # next evaluation then reuses it)
+                nl = self._verlet_list(self.x, self.y)
+                S = nl["S"]
+                verlet.fill_fluid(S, self.x, self.y, self.u, self.v, self.rho, self.p_eos, self.dp, self.m)
+                de += verlet.pair_potential_dummies(S, self.nf, nl["n"], nl["start"], nl["nbr"], self.h,
+                                                    self.st_pair, p.st_adhesion)
+            else:
+                X, Y, *_, K = self._assemble(self.x, self.y, self.u, self.v, self.rho, positions_only=True)
+                de += pair_potential(X, Y, K, self.h, self.st_pair, 0.0 if self.st_mirror else p.st_adhesion)
             if self.st_mirror:
                 de += self._image_cohesion(self.x, self.y, np.zeros(self.nf), np.zeros(self.nf))
             de -= self.last["e_coh"]
         return de
+
+    def _near_wall(self, x, y):
+        """Masks of the fluid within 2h + dx of a wall line (``near``: the particles whose
+        cohesion enters the dummy pressure) and within twice that (``pull``: those that can act
+        on a near particle)."""
+        reach = 2.0 * self.h + self.p.dx
+        near = np.zeros(self.nf, bool)
+        pull = np.zeros(self.nf, bool)
+        for w in self.scene.walls:
+            normal, along = (y, x) if w.axis == 0 else (x, y)
+            d = np.abs(normal - w.pos)
+            inside = (along > w.lo - 2.0 * reach) & (along < w.hi + 2.0 * reach)
+            near |= (d < reach) & inside
+            pull |= (d < 2.0 * reach) & inside
+        return near, pull
+
+    def _wall_cohesion(self, x, y):
+        """Cohesion acceleration (fluid and dummies at ``st_adhesion``) of the fluid near a wall
+        (:meth:`_near_wall`), zero elsewhere (:func:`sph.cohesion.cohesion_accel`)."""
+        p, h = self.p, self.h
+        near, pull = self._near_wall(x, y)
+        fx = np.zeros(self.nf)
+        fy = np.zeros(self.nf)
+        k = np.flatnonzero(pull)
+        if k.size:
+            gx = np.empty(k.size)
+            gy = np.empty(k.size)
+            cohesion_accel(x[k], y[k], self.m[k], near[k], self.dwx, self.dwy, h, self.st_pair,
+                           p.st_adhesion, gx, gy)
+            fx[k] = gx
+            fy[k] = gy
+        return fx, fy
 
     def _image_cohesion(self, x, y, ax, ay):
         """Pair cohesion with the mirror images of the fluid (:func:`sph.cohesion.image_cohesion`),

@@ -32,7 +32,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .kernels import w_cubic, w_cubic_q
+from .kernels import dw_cubic_q, w_cubic, w_cubic_q
 from .neighbours import _sort_by_cell
 
 # columns of the interleaved particle records of rates_list (as sph.rates, plus 1 / rho)
@@ -274,13 +274,57 @@ def fill_static(S, off, xw, yw, rho_w, m_w, kind):
 
 
 @njit(cache=True)
-def wall_state_list(S, nf, start, nbr, h, gx, gy, rho0, b, gamma, p_atm, m_dummy, pw, rw, uw, vw, sw):
+def cohesion_list(S, nf, start, nbr, rows, h, strength, adhesion, near, fx, fy):
+    """:func:`sph.cohesion.cohesion_accel` on the compacted list (pairs within 2h): the pair-cohesion
+    acceleration of the fluid particles flagged ``near``, zero for the others, into ``fx, fy``.
+    ``rows``: the records whose list rows can hold a pair with a near particle (every point
+    within 2h of one; a pair is stored under either of its points)."""
+    for i in range(nf):
+        fx[i] = 0.0
+        fy[i] = 0.0
+    if strength == 0.0:
+        return
+    hinv = 1.0 / h
+    dwnorm = 10.0 / (7.0 * math.pi * h * h) * hinv
+    for a in rows:
+        na = a < nf and near[a]
+        for e in range(start[a], start[a + 1]):
+            c = nbr[e]
+            nc = c < nf and near[c]
+            if not (na or nc) or (a >= nf and c >= nf):
+                continue
+            dx = S[a, SX] - S[c, SX]
+            dy = S[a, SY] - S[c, SY]
+            r = math.sqrt(dx * dx + dy * dy)
+            if r == 0.0:
+                continue
+            f = dw_cubic_q(r * hinv, dwnorm) / r
+            if a >= nf or c >= nf:
+                f *= adhesion
+            if na:
+                fx[a] += f * dx
+                fy[a] += f * dy
+            if nc:
+                fx[c] -= f * dx
+                fy[c] -= f * dy
+    for i in range(nf):
+        if near[i]:
+            fx[i] *= strength / S[i, SM]
+            fy[i] *= strength / S[i, SM]
+
+
+@njit(cache=True)
+def wall_state_list(S, nf, start, nbr, h, gx, gy, rho0, b, gamma, p_atm, m_dummy, pw, rw, uw, vw, sw,
+                    fx, fy):
     """:func:`sph.adami.wall_state` on the list: the extrapolated state of the dummy particles
     (layout rows ``nf + k``), written to ``pw, rw, uw, vw, sw`` and to their records (kind 3, or
     :data:`INACTIVE` where the Shepard sum is 0).  The fluid records (rows < nf) must be filled.
+    ``fx``, ``fy``: a body force per fluid particle beside g, as in
+    :func:`sph.adami.wall_state_accel`, or empty arrays for none.
     Returns the number of active dummies."""
     nd = pw.shape[0]
-    acc = np.zeros((nd, 6))
+    per_particle = fx.shape[0] > 0
+    acc = np.zeros((nd, 7))
     r2cut = 4.0 * h * h
     hinv = 1.0 / h
     wnorm = 10.0 / (7.0 * math.pi * h * h)
@@ -307,6 +351,8 @@ def wall_state_list(S, nf, start, nbr, h, gx, gy, rho0, b, gamma, p_atm, m_dummy
             acc[k, 3] += rf * dy * w
             acc[k, 4] += S[f, SU] * w
             acc[k, 5] += S[f, SV] * w
+            if per_particle:
+                acc[k, 6] += rf * (fx[f] * dx + fy[f] * dy) * w
     inv_gamma = 1.0 / gamma
     active = 0
     for k in range(nd):
@@ -314,7 +360,7 @@ def wall_state_list(S, nf, start, nbr, h, gx, gy, rho0, b, gamma, p_atm, m_dummy
         i = nf + k
         if s_w > 0.0:
             active += 1
-            p = (acc[k, 1] + gx * acc[k, 2] + gy * acc[k, 3]) / s_w
+            p = (acc[k, 1] + gx * acc[k, 2] + gy * acc[k, 3] + acc[k, 6]) / s_w
             r = rho0 * (max(0.5, 1.0 + (p - p_atm) / b)) ** inv_gamma
             pw[k] = p
             rw[k] = r
@@ -719,27 +765,27 @@ def rates_list(S, n, nf, start, nbr, h, c0, alpha, beta, phi_factor, mu, wall_d,
 
 
 @njit(cache=True)
-def pair_potential_list(S, n, start, nbr, h, strength, adhesion):
-    """:func:`sph.cohesion.pair_potential` on the list (records ``S[:n]``)."""
+def pair_potential_dummies(S, nf, n, start, nbr, h, strength, adhesion):
+    """:func:`sph.cohesion.pair_potential` on the list of an Adami layout (records ``S[:n]``:
+    fluid rows < ``nf``, dummy particles after them): pairs closer than 2h, fluid-fluid at
+    ``strength``, fluid-dummy at ``strength * adhesion``.  Every dummy row counts, active at the
+    last evaluation or not, so the list's positions may have moved since (the shift's booking)."""
     r2cut = 4.0 * h * h
     hinv = 1.0 / h
     wnorm = 10.0 / (7.0 * math.pi * h * h)
     e = 0.0
     for i in range(n):
-        ki = S[i, SK]
-        if ki != 0.0 and ki != 3.0:
-            continue
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
-            kj = S[j, SK]
-            if (kj != 0.0 and kj != 3.0) or (ki == 3.0 and kj == 3.0):
+            if i >= nf and j >= nf:
                 continue
             dx = S[i, SX] - S[j, SX]
             dy = S[i, SY] - S[j, SY]
             r2 = dx * dx + dy * dy
             if r2 >= r2cut or r2 == 0.0:
                 continue
-            e -= (strength if ki == kj else strength * adhesion) * w_cubic_q(math.sqrt(r2) * hinv, wnorm)
+            w = w_cubic_q(math.sqrt(r2) * hinv, wnorm)
+            e -= (strength if (i < nf and j < nf) else strength * adhesion) * w
     return e
 
 

@@ -13,7 +13,7 @@ from trackbench.sph.solver import CELL_LIST_ONLY, Simulation
 
 #: the new options with a value other than their default
 OTHER = dict(st_wetting="mirror", wall_body_force=False, wall_slip="free-slip", delta_wall=False,
-             shift_wall="tangential")
+             shift_wall="tangential", wall_cohesion_balance=True)
 #: still tank (400 particles, Adami walls on three sides, Antuono delta-SPH, shifting) with the
 #: pair cohesion, so that every option has something to act on
 TANK = dict(st_model="pair", sigma=0.0728, neighbour_skin=0.0)

@@ -41,11 +41,12 @@ def _developed(name, t_run, **over):
 CASES = [("dam-break", 0.0714, PAPER_INGREDIENTS),      # T = 1: front at about 1.3 L
          ("dam-break", 0.0714, {}),                      # physical: Adami walls, Antuono delta-SPH
          ("droplet-paper", 0.0195, {}),                  # images + LJ wall + paper surface tension
-         ("droplet-physical", 0.0018, {})]               # Adami walls + pair cohesion + Antuono
+         ("droplet-physical", 0.0018, {}),               # Adami walls + pair cohesion + Antuono
+         ("droplet-physical", 0.0018, dict(wall_cohesion_balance=True))]
 
 
 @pytest.mark.parametrize("name,t_run,over", CASES, ids=["dam-paper", "dam-physical", "droplet-paper",
-                                                        "droplet-physical"])
+                                                        "droplet-physical", "droplet-physical-balance"])
 def test_list_rates_equal_cell_list_rates(name, t_run, over):
     sim = _developed(name, t_run, **over)
     assert sim.n_list_builds >= 1 and sim._nl is not None
@@ -109,3 +110,20 @@ def test_short_dam_break_diagnostics_agree(over):
     for k in ("energy_residual", "energy_kinetic", "energy_dissipated"):
         a, b = ref[k].values, new[k].values
         assert np.max(np.abs(a - b)) <= 1e-6 * max(np.max(np.abs(a)), 1e-30) + 1e-9, k
+
+
+def test_shift_booking_on_the_list_equals_the_cell_list():
+    """The pair-potential change a shift books (sph.solver.Simulation.shift) is the same on the
+    Verlet list (pair_potential_dummies) as on the cell list, to round-off of the potential."""
+    sim = _developed("droplet-physical", 0.0018)
+    sim.rates(sim.x, sim.y, sim.u, sim.v, sim.rho)
+    x0, y0 = sim.x.copy(), sim.y.copy()
+    dt = 0.125 * sim.h / sim.p.c0
+    de_list = sim.shift(dt)
+    x1, y1 = sim.x.copy(), sim.y.copy()
+    sim.x[:], sim.y[:] = x0, y0
+    sim.p.neighbour_skin = 0.0
+    de_cell = sim.shift(dt)
+    assert np.array_equal(sim.x, x1) and np.array_equal(sim.y, y1)
+    assert de_cell != 0.0
+    assert abs(de_list - de_cell) <= 1e-11 * abs(sim.last["e_coh"])

@@ -1,0 +1,89 @@
+"""The cohesion term of the Adami wall pressure (``wall_cohesion_balance``, sph.adami.wall_state_accel,
+sph.cohesion.cohesion_accel): the separately summed cohesion is the rate kernel's, a zero body
+force reproduces Adami's extrapolation bit for bit, a uniform one is the same as adding it to g."""
+import numpy as np
+
+from trackbench.sph.adami import wall_state, wall_state_accel
+from trackbench.sph.scenes import get_scene
+from trackbench.sph.solver import Simulation
+
+
+def _drop_on_wall(**over):
+    """droplet-physical at refine 1, lowered so that its lowest particle sits at dx / 2."""
+    sim = Simulation(get_scene("droplet-physical", refine=1, neighbour_skin=0.0, **over))
+    sim.y -= sim.y.min() - 0.5 * sim.p.dx
+    rng = np.random.default_rng(3)
+    sim.u[:] = 0.3 * rng.standard_normal(sim.nf)
+    sim.v[:] = -2.0 + 0.3 * rng.standard_normal(sim.nf)
+    return sim
+
+
+def test_cohesion_accel_is_the_rate_kernels_cohesion_near_the_wall():
+    # without the balance, so that switching the cohesion off leaves the dummy pressure alone
+    sim = _drop_on_wall(wall_cohesion_balance=False)
+    on = sim.rates(sim.x, sim.y, sim.u, sim.v, sim.rho)
+    on = [a.copy() for a in on[:2]]
+    strength, sim.st_pair = sim.st_pair, 0.0
+    off = sim.rates(sim.x, sim.y, sim.u, sim.v, sim.rho)
+    sim.st_pair = strength
+    fx, fy = sim._wall_cohesion(sim.x, sim.y)
+    near = (fx != 0.0) | (fy != 0.0)
+    # the first layers of the drop, and nothing far from the wall
+    assert near.sum() >= 20 and sim.y[near].max() < 2.0 * sim.h + sim.p.dx
+    cx, cy = on[0] - off[0], on[1] - off[1]
+    scale = np.abs(cy[near]).max()
+    assert scale > 100.0                              # m/s^2: the pull the option balances
+    assert np.abs(fx - cx)[near].max() <= 1e-10 * scale
+    assert np.abs(fy - cy)[near].max() <= 1e-10 * scale
+    # on average the wall layer is pulled away from the wall (adhesion 0.5 < 1)
+    assert fy[sim.y < sim.p.dx].mean() > 0.0
+
+
+def _state(sim, fx=None, fy=None, gy=-9.81):
+    out = [np.empty(sim.dwx.size) for _ in range(5)]
+    args = (sim.x, sim.y, sim.u, sim.v, np.linspace(0.0, 500.0, sim.nf), sim.rho)
+    tail = (sim.dwx, sim.dwy, sim.h, 0.0, gy, sim.p.rho0, sim.b, sim.p.gamma, 0.0, *out)
+    if fx is None:
+        wall_state(*args, *tail)
+    else:
+        wall_state_accel(*args, fx, fy, *tail)
+    return out
+
+
+def test_droplet_physical_balances_by_default():
+    assert _drop_on_wall().st_wall_balance
+    assert not _drop_on_wall(wall_cohesion_balance=False).st_wall_balance
+    assert not _drop_on_wall(st_wetting="mirror").st_wall_balance      # the images replace the dummies
+    assert not Simulation(get_scene("still-tank")).st_wall_balance       # no cohesion there
+
+
+def test_zero_body_force_is_adamis_extrapolation_bitwise():
+    sim = _drop_on_wall()
+    z = np.zeros(sim.nf)
+    ref, new = _state(sim), _state(sim, z, z)
+    assert (ref[4] > 0).sum() > 20
+    for a, b in zip(ref, new):
+        assert np.array_equal(a, b)
+
+
+def test_uniform_body_force_adds_to_gravity():
+    sim = _drop_on_wall()
+    c = np.full(sim.nf, 250.0)
+    new = _state(sim, 0.0 * c, c)
+    ref = _state(sim, gy=-9.81 + 250.0)
+    act = ref[4] > 0
+    # p_w changes by rho_f (f . r_wf): hundreds of Pa here; the two sums differ in order only
+    assert np.abs(new[0] - _state(sim)[0])[act].max() > 10.0
+    assert np.allclose(new[0], ref[0], rtol=1e-12, atol=1e-9)
+    assert np.allclose(new[1], ref[1], rtol=1e-12)
+
+
+def test_option_lowers_the_dummy_pressure_under_the_pulled_wall_layer():
+    """With the cohesion pulling the wall layer up, its force balance asks for a lower pressure
+    behind the wall than gravity alone gives."""
+    ref, new = _drop_on_wall(wall_cohesion_balance=False), _drop_on_wall(wall_cohesion_balance=True)
+    for sim in (ref, new):
+        sim.rates(sim.x, sim.y, sim.u, sim.v, sim.rho)
+    act = ref.dstate[4] > 0
+    assert act.sum() > 20 and np.array_equal(act, new.dstate[4] > 0)
+    assert np.mean(new.dstate[0][act] - ref.dstate[0][act]) < 0.0
