@@ -175,8 +175,10 @@ def _prepare(scene, particles, state, config, T=1.0, state_dir=None, extra=None)
             st = np.load(path)
             ds = xr.Dataset({k: (("time", "particle"), st[k][None]) for k in ("x", "y", "u", "v", "rho")})
         else:
-            ds = run_scene(scenes.get_scene(scene, refine=refine, t_end=t_end, output_every=t_end,
-                                            **over), detect_every_output=False)
+            # one output at the end (droplet-physical starts from its free fall just before contact)
+            ds = run_scene(scenes.get_scene(scene, refine=refine, t_end=t_end,
+                                            output_every=t_end - sc.params.t_start, **over),
+                           detect_every_output=False)
             # the first rate evaluation (numba compile or cache load) happened in that run
             compile_s = float(ds.attrs["compile_s"])
             if path:
@@ -545,7 +547,11 @@ def main(argv=None):
     if a.droplet_cost or a.dambreak_cost:
         if a.droplet_cost:
             specs = [("droplet-paper", a.particles, "developed", "default"),
-                     ("droplet-physical", a.particles, "developed", "default")]
+                     ("droplet-physical", a.particles, "developed", "default"),
+                     # the wall pressure's cohesion term (wall_cohesion_balance) costs a pair pass
+                     # over the fluid near the wall: the default without it, side by side
+                     ("droplet-physical", a.particles, "developed", "default",
+                      dict(wall_cohesion_balance=False))]
         else:
             specs = [("dam-break", 12800, "developed", "paper"),
                      ("dam-break", 12800, "developed", "physical"),

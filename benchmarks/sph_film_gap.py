@@ -31,7 +31,9 @@ import numpy as np
 T_CONTACT = 0.0191
 #: every variant (the default one too) on the per-evaluation cell list: the diagnosis options are
 #: implemented there only (sph.solver.CELL_LIST_ONLY), so all variants share one code path
-COMMON = dict(neighbour_skin=0.0)
+#: and without the wall pressure's cohesion balance, the default of the time these runs were made
+#: (the variant "wall cohesion balance" switches it on; it became droplet-physical's default after them)
+COMMON = dict(neighbour_skin=0.0, wall_cohesion_balance=False)
 BAND = 1.13e-3
 VARIANTS = [
     ("default", {}),
@@ -47,6 +49,7 @@ VARIANTS = [
     ("no wall reflection", dict(wall_reflect=False)),
     ("delta 0", dict(delta=0.0)),
     ("mirror wetting", dict(st_wetting="mirror")),
+    ("wall cohesion balance", dict(wall_cohesion_balance=True)),
 ]
 
 

@@ -13,6 +13,9 @@ It writes
   shifting works, residuals), the spreading-law fit, run costs;
 * ``sph_physical.png``: the curves with the band, beside the paper's.
 
+``--set KEY=VALUE --tag T`` runs the series with a solver parameter changed (e.g.
+``--set wall_cohesion_balance=false --tag _no_balance``) and names its runs and files with T.
+
 ``--onoff`` instead runs refine 1 with one change at a time (delta, shifting, sigma, AV, cfl,
 c0, wall reflection) and writes ``sph_physical_onoff.json``.
 
@@ -129,7 +132,8 @@ def spreading_fit(t, base, tc, lo=2.5e-4, hi=3.0e-3):
 ONOFF = [("default", {}), ("delta 0", dict(delta=0.0)), ("delta 0.05", dict(delta=0.05)),
          ("shift 0", dict(shift=0.0)), ("sigma 0", dict(sigma=0.0)), ("alpha 0.02", dict(alpha=0.02)),
          ("cfl 0.25", dict(cfl=0.25)), ("cfl 0.0625", dict(cfl=0.0625)),
-         ("c0 80 m/s (v_max 8)", dict(v_max=8.0)), ("no wall reflection", dict(wall_reflect=False))]
+         ("c0 80 m/s (v_max 8)", dict(v_max=8.0)), ("no wall reflection", dict(wall_reflect=False)),
+         ("no wall cohesion balance", dict(wall_cohesion_balance=False))]
 
 
 def onoff(out, refine=1):
@@ -156,15 +160,25 @@ def main(argv=None):
     ap.add_argument("--runs", default="out/sph_physical", help="folder for the runs' netCDF files")
     ap.add_argument("--out", default="results")
     ap.add_argument("--onoff", action="store_true", help="one change at a time at refine 1")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a solver parameter of every physical run (repeatable); the runs and the "
+                         "result files get the suffix --tag")
+    ap.add_argument("--tag", default="", help="suffix of the run and result file names (with --set)")
     a = ap.parse_args(argv)
     if a.onoff:
         os.makedirs(a.out, exist_ok=True)
         return onoff(a.out)
+    from trackbench.parameters import parse_assignments
+    from trackbench.sph.params import SPHParams
+    over = {k: SPHParams.coerce(k, v) for k, v in parse_assignments(a.set, "--set").items()}
+    if over and not a.tag:
+        ap.error("--set needs --tag (the runs and results of other settings must not overwrite the default's)")
+    tag = a.tag
     os.makedirs(a.runs, exist_ok=True)
     os.makedirs(a.out, exist_ok=True)
     runs = {}
     for r in a.levels:
-        runs[r] = _run("droplet-physical", r, os.path.join(a.runs, f"droplet-physical_r{r}.nc"))
+        runs[r] = _run("droplet-physical", r, os.path.join(a.runs, f"droplet-physical{tag}_r{r}.nc"), **over)
         e = energy_table(runs[r])
         print(f"refine {r}: {e['n_fluid']} fluid, {e['steps']} steps, {e['runtime_s']:.0f} s, "
               f"residual {e['residual_max']:.3g}, physical residual {e['residual_physical_max']:.3g}",
@@ -177,7 +191,7 @@ def main(argv=None):
         return np.interp(grid, ds.time.values, ds.base_radius.values)
 
     R = {r: on_grid(runs[r]) for r in a.levels}
-    out = dict(levels=a.levels, window_s=[T0, T1])
+    out = dict(levels=a.levels, window_s=[T0, T1], overrides=over)
     s3, ext, band = _series(grid, R, a.levels)
     out.update(s3)
     # the same on a fixed 1.13 mm band (results/droplet.md sec. 7: the 3 dx band thins with dx
@@ -195,7 +209,7 @@ def main(argv=None):
     out["energy"] = {f"refine{r}": energy_table(runs[r]) for r in a.levels}
     out["energy"]["paper_refine1"] = energy_table(paper)
     from trackbench.compare.io import write_json, write_text
-    write_json(out, os.path.join(a.out, "sph_physical.json"))
+    write_json(out, os.path.join(a.out, f"sph_physical{tag}.json"))
     rp = on_grid(paper)
     buf = io.StringIO()
     w = csv.writer(buf)
@@ -210,7 +224,7 @@ def main(argv=None):
         w.writerow([f"{t:.5f}"] + [f"{R[r][k]:.6g}" for r in a.levels] + cols(ext, band, k)
                    + [f"{Rb[r][k]:.6g}" for r in a.levels] + cols(extb, bandb, k)
                    + [f"{rp[k]:.6g}"])
-    write_text(buf.getvalue(), os.path.join(a.out, "sph_physical.csv"))
+    write_text(buf.getvalue(), os.path.join(a.out, f"sph_physical{tag}.csv"))
     from trackbench.sph.figures import _plt
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.0), sharey=True)
@@ -236,7 +250,7 @@ def main(argv=None):
         ax.legend(fontsize=7)
     fig.tight_layout()
     from trackbench.compare.io import write_atomically
-    write_atomically(os.path.join(a.out, "sph_physical.png"),
+    write_atomically(os.path.join(a.out, f"sph_physical{tag}.png"),
                      lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
     plt.close(fig)
     print(json.dumps({k: out[k] for k in ("differences", "rms_ratio", "observed_order",
