@@ -109,33 +109,50 @@ def physical(levels, out):
     return 0
 
 
-def still_tank(levels, out, t_end=1.0):
+def still_tank(levels, out, t_end=1.0, output_every=0.002, jitter=1e-9):
     """Hydrostatic tank, physical configuration, to ``t_end`` at each resolution: the scene's
     ``pressure_error_max`` (max over particles of the time-averaged |p - rho g (H - y)|, last
     quarter of the run, / rho g H), the same without the top particle layer, wall penetration and
-    reflections; writes ``sph_still_tank.json``."""
+    reflections; writes ``sph_still_tank.json``.
+
+    Outputs every 2 ms: the column's breathing mode (quarter-wave period 4 H / c0 = 18 ms) is
+    then averaged over about 14 periods; the 20 ms outputs used before sampled it at nearly its
+    own period (aliased to about 0.18 s), so the time average kept a random part of it.  Each
+    level is also run with the lattice jittered by ``jitter`` dx (random, seed 1) to show how far
+    round-off moves the result.  ``breathing_pp``: peak-to-peak of the particle-mean pressure
+    error over the last quarter, / rho g H."""
     from trackbench.compare.io import write_json
     from trackbench.sph.scenes import get_scene
     from trackbench.sph.solver import run_scene
     rows = {}
     for r in levels:
-        ds = run_scene(get_scene("still-tank", refine=r, t_end=t_end, output_every=0.02))
-        a = ds.attrs
-        sl = slice(-max(1, int(round(0.25 * ds.time.size))), None)
-        pm = ds.p.isel(time=sl).mean("time").values
-        ym = ds.y.isel(time=sl).mean("time").values
-        H = ds.attrs["scene_H"]
-        err = np.abs(pm - a["rho0"] * a["g"] * (H - ym)) / (a["rho0"] * a["g"] * H)
-        top = ym > H - 1.01 * a["dx"]
-        row = {k: a[k] for k in ("n_fluid", "steps", "status", "pressure_error_max",
-                                 "pressure_error_rms", "pressure_noise_rms", "n_below_wall_max",
-                                 "n_wall_reflections", "energy_residual_max", "runtime_s")}
-        row["pressure_error_max_below_top_layer"] = float(err[~top].max())
-        row["max_speed_end"] = float(ds.max_speed.values[-1])
-        rows[f"refine{r}"] = row
-        print(r, row, flush=True)
+        for jit in (0.0, jitter):
+            sc = get_scene("still-tank", refine=r, t_end=t_end, output_every=output_every)
+            if jit:
+                sc.x[:] += jit * sc.params.dx * np.random.default_rng(1).standard_normal(sc.x.size)
+            ds = run_scene(sc)
+            a = ds.attrs
+            sl = slice(-max(1, int(round(0.25 * ds.time.size))), None)
+            pm = ds.p.isel(time=sl).mean("time").values
+            ym = ds.y.isel(time=sl).mean("time").values
+            H = ds.attrs["scene_H"]
+            rg = a["rho0"] * a["g"]
+            err = np.abs(pm - rg * (H - ym)) / (rg * H)
+            top = ym > H - 1.01 * a["dx"]
+            mean_err = ((ds.p - rg * (H - ds.y)).mean("particle") / (rg * H)).values
+            row = {k: a[k] for k in ("n_fluid", "steps", "status", "pressure_error_max",
+                                     "pressure_error_rms", "pressure_noise_rms", "n_below_wall_max",
+                                     "n_wall_reflections", "energy_residual_max", "runtime_s")}
+            row["pressure_error_max_below_top_layer"] = float(err[~top].max())
+            row["breathing_pp"] = float(np.ptp(mean_err[sl]))
+            row["breathing_pp_first_half"] = float(np.ptp(mean_err[: ds.time.size // 2]))
+            row["max_speed_end"] = float(ds.max_speed.values[-1])
+            row["lattice_jitter_dx"] = jit
+            rows[f"refine{r}" + ("_jittered" if jit else "")] = row
+            print(r, jit, row, flush=True)
     os.makedirs(out, exist_ok=True)
-    write_json(dict(t_end_s=t_end, runs=rows), os.path.join(out, "sph_still_tank.json"))
+    write_json(dict(t_end_s=t_end, output_every_s=output_every, runs=rows),
+               os.path.join(out, "sph_still_tank.json"))
     return 0
 
 

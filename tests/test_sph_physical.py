@@ -229,13 +229,14 @@ def test_bench_measure_returns_the_bench_contract():
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=False, reason=(
-    "the 1 % hydrostatic target is not robustly met: the pressure error after 1 s sits on the line, "
-    "0.91 % or 1.06 % depending on which compiled numba specialisation of the rate kernel runs "
-    "(a round-off difference amplified over 1 s of simulated time); results/droplet.md sec. 7"))
+    "the 1 % hydrostatic target is not robustly met: with outputs every 2 ms (no aliasing of the "
+    "18 ms breathing mode) the 1600-particle tank gives 1.13 %, and 0.50 % with its lattice "
+    "jittered by 1e-9 dx; the maximum sits in the second particle layer below the surface "
+    "(results/droplet.md sec. 7, sph_still_tank.json)"))
 def test_still_tank_physical_within_one_percent_after_one_second():
     """Target: pressure within 1 % of rho g (H - y) after 1 s, no wall penetration, at 1600
     particles (400 give 1.5 %, results/droplet.md sec. 7)."""
-    ds = run_scene(get_scene("still-tank", refine=2, t_end=1.0, output_every=0.02))
+    ds = run_scene(get_scene("still-tank", refine=2, t_end=1.0, output_every=0.002))
     assert ds.attrs["status"] == "ok"
     assert ds.attrs["pressure_error_max"] < 0.01
     assert ds.attrs["n_below_wall_max"] == 0 and ds.attrs["n_wall_reflections"] == 0
