@@ -120,6 +120,16 @@ def _series(grid, R, levels):
             ext = f4 + (f4 - f2) / (2 ** order - 1)
             band = 1.25 * np.abs(f4 - f2) / (2 ** order - 1)
             out["band_rms_m"] = float(np.sqrt(np.mean(band ** 2)))
+    # the same RMS differences over the early and late halves of the window (reported, not a
+    # different target: the window is 19-30 ms)
+    out["windows"] = {}
+    for lo, hi in ((T0, 0.025), (0.025, T1)):
+        sel = (grid >= lo - 1e-9) & (grid <= hi + 1e-9)
+        rms = [float(np.sqrt(np.mean((R[l0] - R[l1])[sel] ** 2))) for l0, l1 in zip(levels[:-1], levels[1:])]
+        w = dict(rms_m=rms)
+        if len(rms) >= 2:
+            w["rms_ratio"] = rms[-2] / rms[-1]
+        out["windows"][f"{lo * 1e3:.0f}-{hi * 1e3:.0f} ms"] = w
     return out, ext, band
 
 
@@ -205,7 +215,11 @@ def main(argv=None):
     out["spreading_fit"] = dict(t_contact_s=float(tc), window_after_contact_s=[2.5e-4, 3.0e-3],
                                 exponent=n, prefactor_m_per_s_n=c,
                                 wagner_2d_exponent=0.5,
-                                wagner_2d_prefactor=float(2 * np.sqrt(5e-3 * 2.19)))
+                                wagner_2d_prefactor=float(2 * np.sqrt(5e-3 * 2.19)),
+                                by_level={f"refine{r}": dict(zip(("exponent", "prefactor_m_per_s_n"),
+                                                                 spreading_fit(runs[r].time.values,
+                                                                               runs[r].base_radius.values, tc)))
+                                          for r in a.levels})
     out["energy"] = {f"refine{r}": energy_table(runs[r]) for r in a.levels}
     out["energy"]["paper_refine1"] = energy_table(paper)
     from trackbench.compare.io import write_json, write_text
