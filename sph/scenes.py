@@ -15,6 +15,8 @@
 * ``dam-break`` - column L x 2L (Koshizuka & Oka 1996, Nucl. Sci. Eng. 123:421; Martin & Moyce 1952,
   Phil. Trans. R. Soc. A 244:312).
 * ``laplace-drop`` - a static 2D drop without gravity: dp = sigma / R.
+* ``sessile-drop`` - a liquid block relaxing on a wall without gravity (physical configuration):
+  its contact angle, 90 degrees for the neutral wetting of ``droplet-physical``.
 * ``disk`` - a static disk of particles (surface-detection test; no dynamics needed).
 
 ``refine`` multiplies the linear resolution (refine = 2 gives about 4x the particles) and, for
@@ -212,6 +214,31 @@ def laplace_drop(refine=1, **over):
                  info=dict(kind="laplace", radius=float(r_eff)))
 
 
+def sessile_drop(refine=1, **over):
+    """A liquid block 4 mm wide and 2 mm high at rest on a 16 mm wall, without gravity, in the
+    droplet-physical configuration (pair cohesion at adhesion 0.5 with the Adami wall, the wall
+    cohesion balance, delta-SPH, shifting) with mu = 0.2 Pa s to damp its capillary oscillation
+    (Ohnesorge number about 0.5).  It relaxes towards a circular cap of the same area whose
+    contact angle is the wall's: 90 degrees by Young's law for adhesion 0.5
+    (:func:`sph.cohesion.contact_angle_deg`), i.e. a half disk of radius sqrt(2 W H / pi) = 2.26 mm.
+    dx = 0.2 mm / refine (200 particles at refine 1)."""
+    dx = 0.2e-3 / refine
+    W, H = 4.0e-3, 2.0e-3
+    gx = (np.arange(int(round(W / dx))) + 0.5) * dx - 0.5 * W
+    gy = (np.arange(int(round(H / dx))) + 0.5) * dx
+    x, y = (a.ravel() for a in np.meshgrid(gx, gy))
+    n = x.size
+    base = dict(PHYSICAL, st_model="pair", st_adhesion=0.5, surface_method="marrone", sigma=0.0728,
+                mu=0.2, g=0.0, v_max=0.5, cfl=0.125, t_end=0.1, output_every=2.0e-3,
+                wall_cohesion_balance=True)
+    p = SPHParams(dx=dx).replace(**dict(base, **over))
+    half = 8.0e-3
+    walls = [Wall(0, 0.0, -half, half, +1)]
+    return Scene("sessile-drop", p, x, y, np.zeros(n), np.zeros(n), np.full(n, p.rho0),
+                 np.full(n, p.rho0 * dx * dx), walls, np.zeros(0), np.zeros(0),
+                 info=dict(kind="sessile", area=W * H, wall_y=0.0, wall_half=half))
+
+
 def disk(refine=1, **over):
     R = 5.0e-3
     x, y, dx = disk_lattice(R, dx=0.4e-3 / refine)
@@ -226,7 +253,7 @@ def disk(refine=1, **over):
 SCENES = {"droplet-paper": droplet_paper, "droplet-water": droplet_water,
           "droplet-physical": droplet_physical,
           "still-tank": still_tank, "dam-break": dam_break, "laplace-drop": laplace_drop,
-          "disk": disk}
+          "sessile-drop": sessile_drop, "disk": disk}
 
 
 def get_scene(name, refine=1, **over):

@@ -8,6 +8,7 @@
 * still-tank and dam-break: ``pressure_noise_rms`` = time mean over the last half of the outputs
   of :func:`pressure_noise` / (rho0 g H) (H = 2L for the dam break): particle-scale pressure
   (density) noise, the quantity delta-SPH is meant to reduce.
+* sessile-drop: ``contact_angle_deg`` from the cap's height and base (:func:`sessile_shape`).
 * laplace-drop: ``pressure_jump_pa`` = <p> over particles within R/2 of the drop centre, time
   averaged over the last quarter; ``pressure_jump_exact_pa`` = sigma / R.
 """
@@ -41,6 +42,35 @@ def _noise_attr(ds, p, scale, frac=0.5):
     return float(np.mean(vals) / scale)
 
 
+def sessile_shape(ds, dx, frac=0.25):
+    """Shape of a drop resting on the wall y = 0, averaged over the last ``frac`` of the outputs.
+
+    ``lowest_particle_dx``: the lowest particle's height / dx (0.5 for a wall layer at rest);
+    ``lowest_layer_dx``: the median over dx-wide columns of each column's lowest particle / dx;
+    ``contact_angle_deg``: for a circular cap of half-width b and height H_d,
+    tan(theta / 2) = H_d / b, with b = half the x-span of the particles within dx of the wall
+    + dx / 2 and H_d = the highest particle + dx / 2 (particles stand for cells of side dx),
+    averaged over the frames where the drop touches the wall (NaN if it touches in none);
+    ``touching_fraction``: the share of those frames."""
+    sl = _tail(ds, frac)
+    th, low, low_col = [], [], []
+    frames = range(*sl.indices(ds.time.size))
+    for k in frames:
+        x, y = ds["x"].values[k], ds["y"].values[k]
+        low.append(y.min() / dx)
+        col = np.floor(x / dx).astype(int)
+        order = np.lexsort((y, col))
+        first = np.r_[True, col[order][1:] != col[order][:-1]]
+        low_col.append(np.median(y[order][first]) / dx)
+        near = y < dx
+        if near.sum() >= 2:
+            b = 0.5 * (x[near].max() - x[near].min()) + 0.5 * dx
+            th.append(2.0 * np.degrees(np.arctan2(y.max() + 0.5 * dx, b)))
+    return dict(contact_angle_deg=float(np.mean(th)) if th else float("nan"),
+                touching_fraction=len(th) / max(1, len(frames)),
+                lowest_particle_dx=float(np.mean(low)), lowest_layer_dx=float(np.mean(low_col)))
+
+
 def _tail(ds, frac=0.25):
     n = ds.time.size
     return slice(max(0, n - max(1, int(round(frac * n)))), n)
@@ -70,6 +100,8 @@ def add_metrics(ds, scene):
             if sel.any():
                 zs = np.interp(ref[sel, 0], T, Z)
                 ds.attrs[name] = float(np.max(np.abs(zs - ref[sel, 1]) / ref[sel, 1]))
+    elif kind == "sessile":
+        ds.attrs.update(sessile_shape(ds, p.dx))
     elif kind == "laplace":
         sl = _tail(ds)
         R = scene.info["radius"]

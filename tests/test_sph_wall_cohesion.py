@@ -2,6 +2,7 @@
 sph.cohesion.cohesion_accel): the separately summed cohesion is the rate kernel's, a zero body
 force reproduces Adami's extrapolation bit for bit, a uniform one is the same as adding it to g."""
 import numpy as np
+import pytest
 
 from trackbench.sph.adami import wall_state, wall_state_accel
 from trackbench.sph.scenes import get_scene
@@ -87,3 +88,30 @@ def test_option_lowers_the_dummy_pressure_under_the_pulled_wall_layer():
     act = ref.dstate[4] > 0
     assert act.sum() > 20 and np.array_equal(act, new.dstate[4] > 0)
     assert np.mean(new.dstate[0][act] - ref.dstate[0][act]) < 0.0
+
+
+def _sessile(**over):
+    from trackbench.sph.solver import run_scene
+    ds = run_scene(get_scene("sessile-drop", t_end=0.05, **over), detect_every_output=False)
+    assert ds.attrs["status"] == "ok"
+    return ds.attrs
+
+
+def test_sessile_drop_is_launched_without_the_balance_and_stays_near_the_wall_with_it():
+    """A liquid block at rest on the wall, no gravity (results/droplet.md sec. 7, "sessile drop"):
+    without the balance the Adami wall pushes the drop off (it leaves at about 0.13 m/s); with it
+    the drop stays within about two particle spacings of the wall over 50 ms."""
+    off = _sessile(wall_cohesion_balance=False)
+    on = _sessile()
+    assert off["lowest_particle_dx"] > 10.0
+    assert on["lowest_particle_dx"] < 2.5
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "the balance removes most of the wall's push but not all: the drop still lifts to 1.5 dx by "
+    "50 ms, 1.8 dx by 100 ms (refine 1) and touches the wall in none of the last frames "
+    "(results/droplet.md sec. 7)"))
+def test_sessile_drop_rests_on_the_wall_at_ninety_degrees():
+    a = _sessile()
+    assert a["touching_fraction"] == 1.0
+    assert abs(a["contact_angle_deg"] - 90.0) < 10.0
