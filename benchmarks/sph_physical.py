@@ -16,6 +16,9 @@ It writes
 ``--set KEY=VALUE --tag T`` runs the series with a solver parameter changed (e.g.
 ``--set wall_cohesion_balance=false --tag _no_balance``) and names its runs and files with T.
 
+``--sessile`` runs the sessile-drop scene at refine 1 and 2 with and without the wall cohesion
+balance and writes ``sph_sessile.json``.
+
 ``--onoff`` instead runs refine 1 with one change at a time (delta, shifting, sigma, AV, cfl,
 c0, wall reflection) and writes ``sph_physical_onoff.json``.
 
@@ -164,12 +167,40 @@ def onoff(out, refine=1):
     return 0
 
 
+def sessile(out, levels=(1, 2)):
+    """The sessile-drop scene (a 4 x 2 mm block relaxing on the wall, no gravity, 100 ms) with and
+    without the wall cohesion balance at each level: where its lowest particle ends up and whether
+    it touches the wall (sph_sessile.json)."""
+    from trackbench.compare.io import write_json
+    from trackbench.sph.scenes import get_scene
+    from trackbench.sph.solver import run_scene
+    rows = {}
+    for r in levels:
+        for label, kw in (("balance", {}), ("no balance", dict(wall_cohesion_balance=False))):
+            ds = run_scene(get_scene("sessile-drop", refine=r, **kw), detect_every_output=False)
+            a = ds.attrs
+            dx = a["dx"]
+            low = ds.y.min("particle").values
+            row = {k: a[k] for k in ("n_fluid", "steps", "status", "contact_angle_deg", "touching_fraction",
+                                     "lowest_particle_dx", "lowest_layer_dx", "energy_residual_max",
+                                     "n_wall_reflections", "runtime_s")}
+            row["lowest_particle_mm_at"] = {f"{t * 1e3:.0f} ms": float(np.interp(t, ds.time.values, low) * 1e3)
+                                            for t in (0.01, 0.025, 0.05, 0.1)}
+            row["dx_mm"] = dx * 1e3
+            rows[f"refine{r} {label}"] = row
+            print(r, label, row, flush=True)
+    write_json(dict(scene="sessile-drop", t_end_s=0.1, runs=rows), os.path.join(out, "sph_sessile.json"))
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m benchmarks.sph_physical")
     ap.add_argument("--levels", type=int, nargs="*", default=[1, 2, 4])
     ap.add_argument("--runs", default="out/sph_physical", help="folder for the runs' netCDF files")
     ap.add_argument("--out", default="results")
     ap.add_argument("--onoff", action="store_true", help="one change at a time at refine 1")
+    ap.add_argument("--sessile", action="store_true",
+                    help="the sessile-drop scene with and without the wall cohesion balance")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a solver parameter of every physical run (repeatable); the runs and the "
                          "result files get the suffix --tag")
@@ -178,6 +209,9 @@ def main(argv=None):
     if a.onoff:
         os.makedirs(a.out, exist_ok=True)
         return onoff(a.out)
+    if a.sessile:
+        os.makedirs(a.out, exist_ok=True)
+        return sessile(a.out)
     from trackbench.parameters import parse_assignments
     from trackbench.sph.params import SPHParams
     over = {k: SPHParams.coerce(k, v) for k, v in parse_assignments(a.set, "--set").items()}
