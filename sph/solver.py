@@ -646,7 +646,8 @@ def run_scene(scene, progress=False, max_wall_s=None, detect_every_output=True):
                 k = reflect_through_walls(scene.walls, sim.x, sim.y, sim.u, sim.v)
                 if k:
                     n_reflected += k
-                    shift_energy += float(np.sum(sim.m * p.g * (sim.y - y_before)))
+                    if y_before is not None:
+                        shift_energy += float(np.sum(sim.m * p.g * (sim.y - y_before)))
             t += dt
             steps += 1
             if not (np.isfinite(lf.a[0]).all() and np.isfinite(lf.a[1]).all()

@@ -115,3 +115,16 @@ def test_sessile_drop_rests_on_the_wall_at_ninety_degrees():
     a = _sessile()
     assert a["touching_fraction"] == 1.0
     assert abs(a["contact_angle_deg"] - 90.0) < 10.0
+
+
+def test_wall_reflection_without_gravity_runs():
+    """A particle driven through the Adami wall in a scene without gravity is mirrored back (the
+    run loop's potential-energy booking of a reflection needs g and used to fail at g = 0)."""
+    from trackbench.sph.solver import run_scene
+    sc = get_scene("sessile-drop", t_end=2e-4, output_every=1e-4)
+    k = int(np.argmin(sc.y))
+    sc.y[k] = 0.05 * sc.params.dx
+    sc.v[k] = -20.0
+    ds = run_scene(sc, detect_every_output=False)
+    assert ds.attrs["status"] == "ok" and ds.attrs["n_wall_reflections"] >= 1
+    assert ds.y.values[-1].min() >= 0.0
