@@ -93,15 +93,35 @@ def image_cohesion(x, y, m, xi, yi, h, strength, ax, ay):
     ni = xi.shape[0]
     if ni == 0 or nf == 0:
         return 0.0
-    x0, y0, ncx, ncy, start, order, cell = build_cells(xi, yi, 2.0 * h, 4 * ni + 64)
+    gx = np.zeros(nf)
+    gy = np.zeros(nf)
+    wsum = _kernel_pull(x, y, np.ones(nf, np.bool_), xi, yi, np.ones(ni), h, gx, gy)
+    for i in range(nf):
+        ax[i] += strength * gx[i] / m[i]
+        ay[i] += strength * gy[i] / m[i]
+    return -0.5 * strength * wsum
+
+
+@njit(cache=True)
+def _kernel_pull(xt, yt, active, xs, ys, ws, h, gx, gy):
+    """For every target t with ``active[t]``: gx, gy[t] = sum_s ws[s] grad_t W(x_t - x_s) over the
+    sources closer than 2h (a source at the target's own position is skipped); returns
+    sum_t sum_s ws[s] W.  The one pair walk of the cohesion sums below (cell list of the sources)."""
+    nt = xt.shape[0]
+    ns = xs.shape[0]
+    if ns == 0 or nt == 0:
+        return 0.0
+    x0, y0, ncx, ncy, start, order, cell = build_cells(xs, ys, 2.0 * h, 4 * ns + 64)
     r2cut = 4.0 * h * h
     hinv = 1.0 / h
     wnorm = 10.0 / (7.0 * math.pi * h * h)
     dwnorm = wnorm * hinv
-    e = 0.0
-    for i in range(nf):
-        fx = (x[i] - x0) / cell
-        fy = (y[i] - y0) / cell
+    wsum = 0.0
+    for i in range(nt):
+        if not active[i]:
+            continue
+        fx = (xt[i] - x0) / cell
+        fy = (yt[i] - y0) / cell
         if fx < -1.0 or fy < -1.0 or fx > ncx + 1.0 or fy > ncy + 1.0:
             continue
         cx = min(max(int(fx), 0), ncx - 1)
@@ -113,20 +133,20 @@ def image_cohesion(x, y, m, xi, yi, h, strength, ax, ay):
                 c = ny * ncx + nx
                 for a in range(start[c], start[c + 1]):
                     k = order[a]
-                    dx = x[i] - xi[k]
-                    dy = y[i] - yi[k]
+                    dx = xt[i] - xs[k]
+                    dy = yt[i] - ys[k]
                     r2 = dx * dx + dy * dy
                     if r2 >= r2cut or r2 == 0.0:
                         continue
                     r = math.sqrt(r2)
                     q = r * hinv
-                    e -= 0.5 * strength * w_cubic_q(q, wnorm)
-                    dwdr = dw_cubic_q(q, dwnorm)
+                    wsum += ws[k] * w_cubic_q(q, wnorm)
+                    dwdr = ws[k] * dw_cubic_q(q, dwnorm)
                     sx += dwdr * dx / r
                     sy += dwdr * dy / r
-        ax[i] += strength * sx / m[i]
-        ay[i] += strength * sy / m[i]
-    return e
+        gx[i] = sx
+        gy[i] = sy
+    return wsum
 
 
 @njit(cache=True)
@@ -143,43 +163,19 @@ def cohesion_accel(x, y, m, near, xd, yd, h, strength, adhesion, ax, ay):
     for i in range(nf):
         ax[i] = 0.0
         ay[i] = 0.0
-    n = nf + nd
     if nf == 0 or strength == 0.0:
         return
-    X = np.empty(n)
-    Y = np.empty(n)
+    X = np.empty(nf + nd)
+    Y = np.empty(nf + nd)
+    ws = np.empty(nf + nd)
     X[:nf] = x
     Y[:nf] = y
     X[nf:] = xd
     Y[nf:] = yd
-    x0, y0, ncx, ncy, start, order, cell = build_cells(X, Y, 2.0 * h, 4 * n + 64)
-    r2cut = 4.0 * h * h
-    hinv = 1.0 / h
-    dwnorm = 10.0 / (7.0 * math.pi * h * h) * hinv
+    ws[:nf] = 1.0
+    ws[nf:] = adhesion
+    _kernel_pull(x, y, near, X, Y, ws, h, ax, ay)
     for i in range(nf):
-        if not near[i]:
-            continue
-        cx = min(max(int((x[i] - x0) / cell), 0), ncx - 1)
-        cy = min(max(int((y[i] - y0) / cell), 0), ncy - 1)
-        sx = 0.0
-        sy = 0.0
-        for ny in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            for nx in range(max(cx - 1, 0), min(cx + 2, ncx)):
-                c = ny * ncx + nx
-                for a in range(start[c], start[c + 1]):
-                    j = order[a]
-                    if j == i:
-                        continue
-                    dx = x[i] - X[j]
-                    dy = y[i] - Y[j]
-                    r2 = dx * dx + dy * dy
-                    if r2 >= r2cut or r2 == 0.0:
-                        continue
-                    r = math.sqrt(r2)
-                    f = dw_cubic_q(r * hinv, dwnorm) / r
-                    if j >= nf:
-                        f *= adhesion
-                    sx += f * dx
-                    sy += f * dy
-        ax[i] = strength * sx / m[i]
-        ay[i] = strength * sy / m[i]
+        if near[i]:
+            ax[i] *= strength / m[i]
+            ay[i] *= strength / m[i]
