@@ -212,7 +212,7 @@ def _advance(sim, lf, dt, steps, k0=0):
         lf.step(sim.x, sim.y, sim.u, sim.v, sim.rho, dt)
         if p.shift > 0:
             sim.shift(dt)
-        if sim.adami and p.wall_reflect:
+        if sim.reflects:
             reflect_through_walls(sim.scene.walls, sim.x, sim.y, sim.u, sim.v)
     return k0 + steps
 

@@ -142,11 +142,17 @@ def spreading_fit(t, base, tc, lo=2.5e-4, hi=3.0e-3):
     return float(n), float(np.exp(logc))
 
 
+#: a wall of image particles only (pressure and no-slip viscosity mirrored, no Lennard-Jones force)
+#: with the pair cohesion mirrored too (st_wetting=mirror): a symmetry plane of the liquid, the
+#: exact 90-degree wall at rest; on the per-evaluation cell list, where st_wetting lives
+IMAGE_WALL = dict(wall_model="paper", wall_force=False, images=True, image_velocity="opposite",
+                  st_wetting="mirror", neighbour_skin=0.0, wall_cohesion_balance=False)
 ONOFF = [("default", {}), ("delta 0", dict(delta=0.0)), ("delta 0.05", dict(delta=0.05)),
          ("shift 0", dict(shift=0.0)), ("sigma 0", dict(sigma=0.0)), ("alpha 0.02", dict(alpha=0.02)),
          ("cfl 0.25", dict(cfl=0.25)), ("cfl 0.0625", dict(cfl=0.0625)),
          ("c0 80 m/s (v_max 8)", dict(v_max=8.0)), ("no wall reflection", dict(wall_reflect=False)),
-         ("no wall cohesion balance", dict(wall_cohesion_balance=False))]
+         ("no wall cohesion balance", dict(wall_cohesion_balance=False)),
+         ("image wall, mirror cohesion", IMAGE_WALL)]
 
 
 def onoff(out, refine=1):
@@ -176,7 +182,8 @@ def sessile(out, levels=(1, 2)):
     from trackbench.sph.solver import run_scene
     rows = {}
     for r in levels:
-        for label, kw in (("balance", {}), ("no balance", dict(wall_cohesion_balance=False))):
+        for label, kw in (("balance", {}), ("no balance", dict(wall_cohesion_balance=False)),
+                          ("image wall, mirror cohesion", IMAGE_WALL)):
             ds = run_scene(get_scene("sessile-drop", refine=r, **kw), detect_every_output=False)
             a = ds.attrs
             dx = a["dx"]

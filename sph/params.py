@@ -72,7 +72,7 @@ class SPHParams:
     sigma: float = 7.3e-4
     st_model: str = "paper"        # paper | csf | pair (cohesive pair force, sph.cohesion) | none
     st_adhesion: float = 0.5       # pair model: wall adhesion factor, cos(theta) = 2 a - 1
-    st_wetting: str = "dummies"    # pair model at an Adami wall: dummies (st_adhesion) | mirror (90 degrees, images)
+    st_wetting: str = "dummies"    # pair model at a wall: dummies (Adami, st_adhesion) | mirror (90 degrees, images)
     st_support: bool = True        # paper: apply sigma*kappa within the kernel support too
     st_pressure: str = "add"       # add: p = p_eos + sigma kappa; set: surface particles p = p_atm + sigma kappa
     surface_method: str = "column"  # column (paper) | marrone (general) | koshizuka

@@ -99,7 +99,11 @@ class Simulation:
         self.st_pair = cohesion_strength(p.sigma, p.dx, p.h) if self.st_on and p.st_model == "pair" else 0.0
         self.st_detect = self.st_on and p.st_model in ("paper", "csf")
         # pair model, 90 degrees: cohesion with the fluid's mirror images instead of the dummies
-        self.st_mirror = bool(self.st_pair) and self.adami and p.st_wetting == "mirror" and bool(scene.walls)
+        # (Adami walls), or beside the image particles' pressure (image walls: a full symmetry plane)
+        self.st_mirror = (bool(self.st_pair) and (self.adami or p.images) and p.st_wetting == "mirror"
+                          and bool(scene.walls))
+        # the reflection safeguard: Adami walls, and image walls without the Lennard-Jones force
+        self.reflects = bool(p.wall_reflect and scene.walls and (self.adami or (p.images and not p.wall_force)))
         # pair model on dummies: their pressure balances the cohesion on the fluid near the wall
         self.st_wall_balance = (bool(self.st_pair) and self.adami and not self.st_mirror
                                 and p.wall_cohesion_balance and self.dwx.size > 0)
@@ -641,7 +645,7 @@ def run_scene(scene, progress=False, max_wall_s=None, detect_every_output=True):
             lf.step(sim.x, sim.y, sim.u, sim.v, sim.rho, dt)
             if p.shift > 0:
                 shift_energy += sim.shift(dt)
-            if sim.adami and p.wall_reflect:
+            if sim.reflects:
                 y_before = sim.y.copy() if p.g else None
                 k = reflect_through_walls(scene.walls, sim.x, sim.y, sim.u, sim.v)
                 if k:

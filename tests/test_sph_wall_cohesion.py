@@ -128,3 +128,26 @@ def test_wall_reflection_without_gravity_runs():
     ds = run_scene(sc, detect_every_output=False)
     assert ds.attrs["status"] == "ok" and ds.attrs["n_wall_reflections"] >= 1
     assert ds.y.values[-1].min() >= 0.0
+
+
+#: a wall of image particles only (pressure and no-slip viscosity mirrored, no Lennard-Jones force)
+#: with the pair cohesion mirrored too: the wall is a symmetry plane of the liquid
+IMAGE_WALL = dict(wall_model="paper", wall_force=False, images=True, image_velocity="opposite",
+                  st_wetting="mirror", neighbour_skin=0.0, wall_cohesion_balance=False)
+
+
+def test_image_wall_with_mirror_cohesion_is_a_symmetry_plane():
+    sim = Simulation(get_scene("sessile-drop", **IMAGE_WALL))
+    assert sim.st_mirror and sim.reflects and not sim.adami and not sim.st_wall_balance
+    # the paper's configuration keeps its walls: no mirror cohesion, no reflection safeguard
+    paper = Simulation(get_scene("droplet-paper"))
+    assert not paper.st_mirror and not paper.reflects
+
+
+def test_sessile_drop_on_the_image_wall_rests_at_ninety_degrees():
+    """The static check the Adami wall fails (above): on a symmetry-plane wall the block relaxes
+    onto the wall, its lowest layer at dx / 2, at 90 degrees."""
+    a = _sessile(**IMAGE_WALL)
+    assert a["touching_fraction"] == 1.0
+    assert 0.4 < a["lowest_particle_dx"] < 0.6
+    assert abs(a["contact_angle_deg"] - 90.0) < 5.0
