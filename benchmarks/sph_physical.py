@@ -39,6 +39,8 @@ import os
 
 import numpy as np
 
+from trackbench.sph.scenes import IMAGE_WALL
+
 T0, T1 = 0.019, 0.030
 BAND = 1.13e-3        # 3 dx of the coarsest level (refine 1), fixed for every level
 
@@ -142,11 +144,6 @@ def spreading_fit(t, base, tc, lo=2.5e-4, hi=3.0e-3):
     return float(n), float(np.exp(logc))
 
 
-#: a wall of image particles only (pressure and no-slip viscosity mirrored, no Lennard-Jones force)
-#: with the pair cohesion mirrored too (st_wetting=mirror): a symmetry plane of the liquid, the
-#: exact 90-degree wall at rest; on the per-evaluation cell list, where st_wetting lives
-IMAGE_WALL = dict(wall_model="paper", wall_force=False, images=True, image_velocity="opposite",
-                  st_wetting="mirror", neighbour_skin=0.0, wall_cohesion_balance=False)
 ONOFF = [("default", {}), ("delta 0", dict(delta=0.0)), ("delta 0.05", dict(delta=0.05)),
          ("shift 0", dict(shift=0.0)), ("sigma 0", dict(sigma=0.0)), ("alpha 0.02", dict(alpha=0.02)),
          ("cfl 0.25", dict(cfl=0.25)), ("cfl 0.0625", dict(cfl=0.0625)),

@@ -50,6 +50,11 @@ PHYSICAL = dict(wall_model="adami", wall_force=False, images=False, alpha=0.0, b
 # the paper's ingredients (Lennard-Jones wall + images, Monaghan AV alpha = 1, beta = 2)
 PAPER_INGREDIENTS = dict(wall_model="paper", wall_force=True, images=True, alpha=1.0, beta=2.0,
                          delta=0.0, shift=0.0)
+# a wall of image particles only (pressure and no-slip viscosity mirrored, no Lennard-Jones force)
+# with the pair cohesion mirrored too (st_wetting=mirror): a symmetry plane of the liquid, the
+# exact 90-degree wall at rest (results/droplet.md sec. 7); st_wetting lives on the cell list
+IMAGE_WALL = dict(wall_model="paper", wall_force=False, images=True, image_velocity="opposite",
+                  st_wetting="mirror", neighbour_skin=0.0, wall_cohesion_balance=False)
 
 
 @dataclass

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from trackbench.sph.adami import wall_state, wall_state_accel
-from trackbench.sph.scenes import get_scene
+from trackbench.sph.scenes import IMAGE_WALL, get_scene
 from trackbench.sph.solver import Simulation
 
 
@@ -128,12 +128,6 @@ def test_wall_reflection_without_gravity_runs():
     ds = run_scene(sc, detect_every_output=False)
     assert ds.attrs["status"] == "ok" and ds.attrs["n_wall_reflections"] >= 1
     assert ds.y.values[-1].min() >= 0.0
-
-
-#: a wall of image particles only (pressure and no-slip viscosity mirrored, no Lennard-Jones force)
-#: with the pair cohesion mirrored too: the wall is a symmetry plane of the liquid
-IMAGE_WALL = dict(wall_model="paper", wall_force=False, images=True, image_velocity="opposite",
-                  st_wetting="mirror", neighbour_skin=0.0, wall_cohesion_balance=False)
 
 
 def test_image_wall_with_mirror_cohesion_is_a_symmetry_plane():
