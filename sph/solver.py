@@ -241,17 +241,7 @@ class Simulation:
             pw, rw, uw, vw, sw = self.dstate
             fx = fy = self._no_normal
             if self.st_wall_balance:
-                fx, fy = np.empty(nf), np.empty(nf)
-                near, pull = self._near_wall(x, y)
-                rows = np.flatnonzero(pull)
-                if rows.size:
-                    # with the dummies within 2h of that fluid's bounding box
-                    xk, yk = x[rows], y[rows]
-                    dwx, dwy = self.dwx, self.dwy
-                    d = np.flatnonzero((dwx > xk.min() - 2.0 * h) & (dwx < xk.max() + 2.0 * h)
-                                       & (dwy > yk.min() - 2.0 * h) & (dwy < yk.max() + 2.0 * h))
-                    rows = np.concatenate([rows, nf + d])
-                verlet.cohesion_list(S, nf, start, nbr, rows, h, self.st_pair, p.st_adhesion, near, fx, fy)
+                fx, fy = self._wall_cohesion_list(S, start, nbr, x, y)
             self.n_dummy_active = verlet.wall_state_list(S, nf, start, nbr, h, 0.0, -p.g, p.rho0, self.b,
                                                          p.gamma, p.p_atm, self.m_dummy, pw, rw, uw, vw, sw,
                                                          fx, fy)
@@ -428,8 +418,8 @@ class Simulation:
         near = np.zeros(self.nf, bool)
         pull = np.zeros(self.nf, bool)
         for w in self.scene.walls:
-            normal, along = (y, x) if w.axis == 0 else (x, y)
-            d = np.abs(normal - w.pos)
+            d = np.abs(w.normal_coord(x, y) - w.pos)
+            along = w.tangent_coord(x, y)
             inside = (along > w.lo - 2.0 * reach) & (along < w.hi + 2.0 * reach)
             near |= (d < reach) & inside
             pull |= (d < 2.0 * reach) & inside
@@ -450,6 +440,23 @@ class Simulation:
                            p.st_adhesion, gx, gy)
             fx[k] = gx
             fy[k] = gy
+        return fx, fy
+
+    def _wall_cohesion_list(self, S, start, nbr, x, y):
+        """:meth:`_wall_cohesion` on the compacted Verlet list (:func:`sph.verlet.cohesion_list`):
+        the rows walked are the fluid that can act on a near particle and the dummies within 2h
+        of that fluid's bounding box."""
+        nf, h = self.nf, self.h
+        near, pull = self._near_wall(x, y)
+        rows = np.flatnonzero(pull)
+        if rows.size:
+            xk, yk = x[rows], y[rows]
+            dwx, dwy = self.dwx, self.dwy
+            d = np.flatnonzero((dwx > xk.min() - 2.0 * h) & (dwx < xk.max() + 2.0 * h)
+                               & (dwy > yk.min() - 2.0 * h) & (dwy < yk.max() + 2.0 * h))
+            rows = np.concatenate([rows, nf + d])
+        fx, fy = np.empty(nf), np.empty(nf)
+        verlet.cohesion_list(S, nf, start, nbr, rows, h, self.st_pair, self.p.st_adhesion, near, fx, fy)
         return fx, fy
 
     def _image_cohesion(self, x, y, ax, ay):
