@@ -28,6 +28,8 @@ import sys
 
 import numpy as np
 
+from trackbench.sph.verify import lowest_per_column
+
 T_CONTACT = 0.0191
 #: every variant (the default one too) on the per-evaluation cell list: the diagnosis options are
 #: implemented there only (sph.solver.CELL_LIST_ONLY), so all variants share one code path
@@ -85,14 +87,9 @@ def frame_gaps(x, y, p, dx, base):
     ext = 0.5 * (q1 - q0) + 0.5 * dx
     c = 0.5 * (q0 + q1)
     sel = np.abs(x - c) < ext
-    b = np.floor((x[sel] - c) / dx).astype(int)
     ys, ps, xs = y[sel], p[sel], x[sel]
-    order = np.lexsort((ys, b))
-    bb = b[order]
-    first = np.r_[True, bb[1:] != bb[:-1]]
-    low_y = ys[order][first]
-    low_p = ps[order][first]
-    low_x = xs[order][first]
+    low = lowest_per_column(xs, ys, dx, c)
+    low_y, low_p, low_x = ys[low], ps[low], xs[low]
     out["extent_mm"] = ext * 1e3
     out["lowest_median"] = float(np.median(low_y) / dx)
     out["lowest_q90"] = float(np.quantile(low_y, 0.9) / dx)

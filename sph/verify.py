@@ -42,6 +42,15 @@ def _noise_attr(ds, p, scale, frac=0.5):
     return float(np.mean(vals) / scale)
 
 
+def lowest_per_column(x, y, width, origin=0.0):
+    """Indices of the lowest point of each column of ``width`` (columns floor((x - origin) / width)),
+    in column order: the film's underside, for the gap and wall-contact measures."""
+    col = np.floor((np.asarray(x) - origin) / width).astype(int)
+    order = np.lexsort((y, col))
+    first = np.r_[True, col[order][1:] != col[order][:-1]]
+    return order[first]
+
+
 def sessile_shape(ds, dx, frac=0.25):
     """Shape of a drop resting on the wall y = 0, averaged over the last ``frac`` of the outputs.
 
@@ -58,10 +67,7 @@ def sessile_shape(ds, dx, frac=0.25):
     for k in frames:
         x, y = ds["x"].values[k], ds["y"].values[k]
         low.append(y.min() / dx)
-        col = np.floor(x / dx).astype(int)
-        order = np.lexsort((y, col))
-        first = np.r_[True, col[order][1:] != col[order][:-1]]
-        low_col.append(np.median(y[order][first]) / dx)
+        low_col.append(np.median(y[lowest_per_column(x, y, dx)]) / dx)
         near = y < dx
         if near.sum() >= 2:
             b = 0.5 * (x[near].max() - x[near].min()) + 0.5 * dx
