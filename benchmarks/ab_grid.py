@@ -3,6 +3,7 @@
     python -m benchmarks.ab_grid --base /work/wt/base               # every configuration at n = 32
     python -m benchmarks.ab_grid --base /work/wt/base --quick       # a few per tracker
     python -m benchmarks.ab_grid --base /work/wt/base --timing      # run times, interleaved, at larger n
+    python -m benchmarks.ab_grid --base OTHER --time-step case      # each case's own stepping, both sides
 
 Two worker processes run the configurations: one in the other checkout's venv (``BASE/.venv``,
 with its own numba cache folder, so that nothing is written into that checkout) and one in this
@@ -13,10 +14,15 @@ fields of every time declaration (steady, piecewise with ``field_key`` and ``bre
 separable, undeclared with a stream function, undeclared with velocities only). Every numeric
 variable of the two records (the fields at each output time, the errors, the diagnostics) is
 compared with ``np.array_equal`` (NaN equal to NaN; -0.0 equal to 0.0) and the differences are
-listed with their largest size. With ``--timing`` both workers set each configuration up
+listed with their largest size. Both sides step alike: by default every run takes the fixed schedule
+(``time_step="fixed"``, what a revision without adaptive steps does anyway), so that a preset or
+user field that steps adaptively by default is compared with the same steps as the other side;
+``--time-step case`` lets each side step as its cases declare (against a revision that has adaptive
+steps too: the adaptive runs' outputs). With ``--timing`` both workers set each configuration up
 (compiled and a few steps in) and then time ``--rounds`` bursts of 40 steps in turn, alternating
-which goes first; the best burst of each side (the least disturbed by other work on this shared
-machine) and their ratio (this checkout over the base) are reported.
+which goes first; a burst is timed in the worker's CPU time (``time.process_time``: the other work
+on a shared machine does not count, though it still disturbs the caches), and the best burst of
+each side (the least disturbed) and their ratio (this checkout over the base) are reported.
 
 Only the public run API (``run_case``, ``flows``) is used, so any two revisions compare.
 """
@@ -189,7 +195,7 @@ def worker():
         if job.get("op") == "steps":
             # Time ``k`` steps of a live tracker, going on along its run (started afresh at the end).
             trk, case, times, pos = live[job["key"]]
-            tick = time.perf_counter()
+            tick = time.process_time()
             for _ in range(job["k"]):
                 if pos == len(times):
                     trk.initialize(case.shape)
@@ -197,7 +203,7 @@ def worker():
                 trk.advance(case.flow, *times[pos])
                 pos += 1
             live[job["key"]][3] = pos
-            out.write(json.dumps({"ok": True, "seconds": time.perf_counter() - tick}) + "\n")
+            out.write(json.dumps({"ok": True, "seconds": time.process_time() - tick}) + "\n")
             out.flush()
             continue
         if job.get("op") == "setup":
@@ -214,7 +220,8 @@ def worker():
             continue
         try:
             case = users[job["case"]] if job["case"] in users else get_case(job["case"])
-            ds = compare.run_case(job["tracker"], case, n=job["n"], params=job["params"], warmup=True)
+            ds = compare.run_case(job["tracker"], case, n=job["n"], params=job["params"], warmup=True,
+                                  **_time_step(compare.run_case, job.get("time_step", "fixed")))
             data = ds.data if isinstance(getattr(ds, "data", None), dict) else {
                 k: (None, ds[k].values, None) for k in ds.data_vars}
             arrays = {k: np.asarray(v[1]) for k, v in data.items() if np.asarray(v[1]).dtype.kind in "fiub"}
@@ -225,6 +232,16 @@ def worker():
             reply = {"ok": False, "error": f"{type(exc).__name__}: {exc}"}
         out.write(json.dumps(reply) + "\n")
         out.flush()
+
+
+def _time_step(run_case, time_step):
+    """``run_case``'s keyword for ``time_step`` ("fixed", or "case": the case's own), where it has one: a
+    revision without adaptive steps steps fixed anyway."""
+    import inspect
+
+    if time_step == "case" or "time_step" not in inspect.signature(run_case).parameters:
+        return {}
+    return {"time_step": time_step}
 
 
 class Worker:
@@ -284,6 +301,8 @@ def main(argv=None):
     ap.add_argument("--cases", help="comma-separated subset")
     ap.add_argument("--timing", action="store_true", help="compare run times instead of outputs")
     ap.add_argument("--rounds", type=int, default=15, help="--timing: bursts of steps per side")
+    ap.add_argument("--time-step", choices=("fixed", "case"), default="fixed",
+                    help="outputs: fixed steps on both sides (the default), or each case's own time_step")
     ap.add_argument("--json", help="write the rows to this JSON file")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     argv = sys.argv[1:] if argv is None else argv
@@ -304,7 +323,8 @@ def main(argv=None):
             if a.timing:
                 rows = timing(base, new, timing_configurations(trackers, cases), a.rounds)
             else:
-                rows = outputs(base, new, configurations(a.quick, a.n, trackers, cases), tmp)
+                jobs = [dict(job, time_step=a.time_step) for job in configurations(a.quick, a.n, trackers, cases)]
+                rows = outputs(base, new, jobs, tmp)
     finally:
         base.close()
         new.close()

@@ -141,11 +141,12 @@ class Sampler:
         self.kind = declaration(flow)
         self.spacing = tuple(reversed(grid.spacing))   # cell sizes in axis order: (dy, dx), (dz, dy, dx)
         self._sep = flow.separable()      # (steady part, amplitude) or None
-        self._cache = {}                  # what -> {field key: (values, largest |value| or None)}
+        self._cache = {}                  # what -> {field key: values}
         self._turn = {}                   # what -> (position, KEEP + 1 buffer tuples)
         self._band = None
         self._refused = False             # a band evaluation met values of another dtype than float64
         self._last = (None, None)         # (key, values) of the last Courant numbers of a cached kind
+        self._speed_of = (None, None)     # (faces, each axis's largest |value|) of the last faces asked about
         self._pieces = {}                 # (what, field key) -> _whole's answer, for the cached kinds
         self._pieced = self.kind in ("steady", "piecewise")
         self._bandable = self.kind in ("undeclared", "separable") and len(self.spacing) == 2
@@ -172,15 +173,15 @@ class Sampler:
         """Velocities at the cell centres at ``t`` (axis order): the mean of the two faces along each
         axis (the whole grid's order of operations), or the flow's point values (``exact``)."""
         if exact or region is None or not self._on_band():
-            return self._whole("nodes-exact" if exact else "nodes", t)[0]
+            return self._whole("nodes-exact" if exact else "nodes", t)
         out = self._rotating("band-nodes", [self.grid.shape] * len(self.spacing), np.nan)
         if self.kind == "separable":
-            (sv, su), _ = self._steady("nodes")
+            sv, su = self._steady("nodes")
             _scale_cells(sv, su, float(self._sep[1](t)), region.lo, region.hi, region.count, out[0], out[1])
             return out
         faces = self._band_faces(t, None, region)
         if faces is None:
-            return self._whole("nodes", t)[0]
+            return self._whole("nodes", t)
         _mean_cells(faces[0], faces[1], region.lo, region.hi, region.count, out[0], out[1])
         return out
 
@@ -195,12 +196,12 @@ class Sampler:
                 if top is not None:
                     return top
                 self._refused = True     # values of another dtype: the whole grid from now on
-            faces = self._whole("faces", t)[0]
+            faces = self._whole("faces", t)
             return tuple(_face_max(f, region.lo, region.hi, region.count, a, len(faces)) for a, f in enumerate(faces))
-        if self.kind == "separable":          # |a(t)| times the steady part's: nothing scaled
+        if self._sep is not None:          # |a(t)| times the steady part's: nothing scaled
             amp = abs(float(self._sep[1](t)))
-            return tuple(v * amp for v in self._steady("faces")[1])
-        return self._whole("faces", t)[1]
+            return tuple(v * amp for v in self._speeds(self._steady("faces")))
+        return self._speeds(self._whole("faces", t))
 
     def max_speed(self, t, region=None) -> float:
         """The largest face velocity at ``t`` (:meth:`max_speeds`, over every axis)."""
@@ -217,9 +218,16 @@ class Sampler:
         return self._on_band()
 
     # ------------------------------------------------------------------ the whole grid
+    def _speeds(self, faces):
+        """Each axis's largest ``|u_f|`` of the whole grid's ``faces``, computed when first asked for
+        (a step that only reads the Courant numbers never needs it) and kept for the same arrays."""
+        if self._speed_of[0] is not faces:
+            self._speed_of = (faces, tuple(float(np.abs(f).max(initial=0.0)) for f in faces))
+        return self._speed_of[1]
+
     def _whole(self, what, t):
-        """(values, each axis's largest magnitude or None) of ``what`` ("faces", "nodes", "nodes-exact" or
-        ("courant", factors)) on the whole grid at ``t``, through the declared kind's cache."""
+        """The values of ``what`` ("faces", "nodes", "nodes-exact" or ("courant", factors)) on the whole grid
+        at ``t`` (axis order), through the declared kind's cache."""
         if self._pieced:                              # one dictionary look-up per call, most steps
             key = (what, self.flow.field_key(t))
             hit = self._pieces.get(key)
@@ -232,15 +240,14 @@ class Sampler:
 
     def _cached(self, what, t):
         if self._sep is not None:
-            values, speed = self._steady(what)
+            values = self._steady(what)
             a = float(self._sep[1](t))
-            top = None if speed is None else tuple(v * abs(a) for v in speed)
             if self.kind == "separable":   # a new amplitude at every time: scaled into reused buffers
                 out = self._rotating(what, [v.shape for v in values])
                 for o, v in zip(out, values):
                     np.multiply(v, a, out=o)
-                return out, top
-            return self._memo(what, t, lambda: (tuple(v * a for v in values), top))
+                return out
+            return self._memo(what, t, lambda: tuple(v * a for v in values))
         return self._memo(what, t, lambda: self._compute(what, self.flow, t))
 
     def _steady(self, what):
@@ -276,17 +283,15 @@ class Sampler:
 
     def _compute(self, what, field, t):
         if what == "faces":
-            faces = tuple(np.ascontiguousarray(f, dtype=float) for f in _axis_order(field.face_velocities(self.grid,
-                                                                                                           t)))
-            return faces, tuple(float(np.abs(f).max(initial=0.0)) for f in faces)
-        faces = (self._whole("faces", t) if field is self.flow else self._steady("faces"))[0]
+            return tuple(np.ascontiguousarray(f, dtype=float) for f in _axis_order(field.face_velocities(self.grid, t)))
+        faces = self._whole("faces", t) if field is self.flow else self._steady("faces")
         if what == "nodes":
-            return _mean_nodes(faces), None
+            return _mean_nodes(faces)
         if what == "nodes-exact":
             pts = self.grid.centres()
             return tuple(np.ascontiguousarray(np.broadcast_to(v, pts[0].shape), dtype=float)
-                         for v in _axis_order(field.velocity(*pts, t))), None
-        return tuple(f * k for f, k in zip(faces, what[1])), None
+                         for v in _axis_order(field.velocity(*pts, t)))
+        return tuple(f * k for f, k in zip(faces, what[1]))
 
     def _rotating(self, what, shapes, fill=0.0):
         """The next of ``KEEP + 1`` reused buffer tuples for ``what`` (of ``shapes``, fixed for ``what``)."""
@@ -304,7 +309,7 @@ class Sampler:
         if region is not None and self._on_band():
             if self.kind == "separable":
                 band = self._band_now()
-                band.scale_steady(self._steady("faces")[0], float(self._sep[1](t)), region, factors)
+                band.scale_steady(self._steady("faces"), float(self._sep[1](t)), region, factors)
                 return band.faces
             faces = self._band_faces(t, factors, region)
             if faces is not None:
@@ -316,8 +321,8 @@ class Sampler:
 
                 self._band = Band3D(self.grid)
             what = "faces" if factors is None else ("courant", factors)
-            return self._band.scale_steady(self._steady(what)[0], float(self._sep[1](t)), region)
-        return self._whole("faces" if factors is None else ("courant", factors), t)[0]
+            return self._band.scale_steady(self._steady(what), float(self._sep[1](t)), region)
+        return self._whole("faces" if factors is None else ("courant", factors), t)
 
     def _band_now(self):
         if self._band is None:
