@@ -3,6 +3,7 @@
     python -m benchmarks.ab_grid --base /work/wt/base               # every configuration at n = 32
     python -m benchmarks.ab_grid --base /work/wt/base --quick       # a few per tracker
     python -m benchmarks.ab_grid --base /work/wt/base --timing      # run times, interleaved, at larger n
+    python -m benchmarks.ab_grid --base /work/wt/base --timing --rounds 21 --runs 3 --json T.json
     python -m benchmarks.ab_grid --base OTHER --time-step case      # each case's own stepping, both sides
 
 Two worker processes run the configurations: one in the other checkout's venv (``BASE/.venv``,
@@ -22,7 +23,10 @@ steps too: the adaptive runs' outputs). With ``--timing`` both workers set each 
 (compiled and a few steps in) and then time ``--rounds`` bursts of 40 steps in turn, alternating
 which goes first; a burst is timed in the worker's CPU time (``time.process_time``: the other work
 on a shared machine does not count, though it still disturbs the caches), and the best burst of
-each side (the least disturbed) and their ratio (this checkout over the base) are reported.
+each side (the least disturbed) and their ratio (this checkout over the base) are reported; the
+steps timed are the fixed schedule's on both sides (the same ``t`` and ``dt``), so an adaptive
+run's step sizing is not in them. ``--runs N`` goes over the whole list N times and keeps each
+side's best over all of them.
 
 Only the public run API (``run_case``, ``flows``) is used, so any two revisions compare.
 """
@@ -301,6 +305,7 @@ def main(argv=None):
     ap.add_argument("--cases", help="comma-separated subset")
     ap.add_argument("--timing", action="store_true", help="compare run times instead of outputs")
     ap.add_argument("--rounds", type=int, default=15, help="--timing: bursts of steps per side")
+    ap.add_argument("--runs", type=int, default=1, help="--timing: passes over the configurations (best of all)")
     ap.add_argument("--time-step", choices=("fixed", "case"), default="fixed",
                     help="outputs: fixed steps on both sides (the default), or each case's own time_step")
     ap.add_argument("--json", help="write the rows to this JSON file")
@@ -321,7 +326,8 @@ def main(argv=None):
     try:
         with tempfile.TemporaryDirectory(prefix="trackbench-ab-") as tmp:
             if a.timing:
-                rows = timing(base, new, timing_configurations(trackers, cases), a.rounds)
+                rows = timing(base, new, timing_configurations(trackers, cases), a.rounds, a.runs)
+                rows["command"] = "python -m benchmarks.ab_grid " + " ".join(argv)
             else:
                 jobs = [dict(job, time_step=a.time_step) for job in configurations(a.quick, a.n, trackers, cases)]
                 rows = outputs(base, new, jobs, tmp)
@@ -360,31 +366,44 @@ def outputs(base, new, jobs, tmp):
     return rows
 
 
-def timing(base, new, jobs, rounds, steps=40):
+def timing(base, new, jobs, rounds, runs=1, steps=40):
     """Per configuration: both workers set the tracker up (compiled, a few steps in), then take
     ``rounds`` bursts of ``steps`` steps each, alternating which goes first; the best burst of each
-    (the least disturbed by other work on the machine) and their ratio are reported."""
+    (the least disturbed by other work on the machine) and their ratio are reported. With ``runs`` > 1
+    the whole list is run that many times over (each configuration set up afresh each time), and
+    each side's best over every run is taken."""
+    best = [{"base": [], "new": []} for _ in jobs]
+    for run in range(runs):
+        for job, kept in zip(jobs, best):
+            times = {"base": [], "new": []}
+            for w, key in ((base, "base"), (new, "new")):
+                rep = w.run({**job, "op": "setup", "key": 0})
+                if not rep.get("ok"):
+                    raise RuntimeError(f"{key}: {label(job)}: {rep.get('error')}")
+                w.run({"op": "steps", "key": 0, "k": 3})
+            for r in range(rounds):
+                order = ((base, "base"), (new, "new")) if r % 2 == 0 else ((new, "new"), (base, "base"))
+                for w, key in order:
+                    times[key].append(w.run({"op": "steps", "key": 0, "k": steps})["seconds"] / steps)
+            for key in kept:
+                kept[key].append(min(times[key]))
+            tb, tn = min(times["base"]), min(times["new"])
+            print(f"{'' if runs == 1 else f'run {run + 1}: '}{label(job)}  base {tb * 1e6:9.1f} us/step  "
+                  f"new {tn * 1e6:9.1f} us/step  new/base {tn / tb:5.2f}", flush=True)
     rows = []
-    ratios = []
-    for job in jobs:
-        times = {"base": [], "new": []}
-        for w, key in ((base, "base"), (new, "new")):
-            rep = w.run({**job, "op": "setup", "key": 0})
-            if not rep.get("ok"):
-                raise RuntimeError(f"{key}: {label(job)}: {rep.get('error')}")
-            w.run({"op": "steps", "key": 0, "k": 3})
-        for r in range(rounds):
-            order = ((base, "base"), (new, "new")) if r % 2 == 0 else ((new, "new"), (base, "base"))
-            for w, key in order:
-                times[key].append(w.run({"op": "steps", "key": 0, "k": steps})["seconds"] / steps)
-        tb, tn = min(times["base"]), min(times["new"])
-        ratios.append(tn / tb)
-        rows.append({**job, "base_s_per_step": times["base"], "new_s_per_step": times["new"], "ratio": tn / tb})
-        print(f"{label(job)}  base {tb * 1e6:9.1f} us/step  new {tn * 1e6:9.1f} us/step  new/base {tn / tb:5.2f}",
-              flush=True)
-    print(f"geometric mean new/base {math.exp(statistics.fmean(math.log(r) for r in ratios)):.3f}, "
-          f"largest {max(ratios):.2f}", flush=True)
-    return rows
+    for job, kept in zip(jobs, best):
+        tb, tn = min(kept["base"]), min(kept["new"])
+        rows.append({**job, "base_us_per_step": round(tb * 1e6, 2), "new_us_per_step": round(tn * 1e6, 2),
+                     "ratio": round(tn / tb, 4),
+                     "ratio_per_run": [round(n / b, 4) for b, n in zip(kept["base"], kept["new"])]})
+        if runs > 1:
+            print(f"best of {runs} runs: {label(job)}  base {tb * 1e6:9.1f}  new {tn * 1e6:9.1f} us/step  "
+                  f"new/base {tn / tb:5.2f}", flush=True)
+    ratios = [row["ratio"] for row in rows]
+    gmean = math.exp(statistics.fmean(math.log(r) for r in ratios))
+    print(f"geometric mean new/base {gmean:.3f}, largest {max(ratios):.2f}", flush=True)
+    return {"rows": rows, "runs": runs, "rounds": rounds, "steps_per_burst": steps, "clock": "CPU time (process_time)",
+            "geometric_mean": round(gmean, 4), "largest": max(ratios)}
 
 
 if __name__ == "__main__":
