@@ -213,6 +213,7 @@ class LevelSet(Tracker):
         self._devbuf = np.zeros(NY * NX)
         self.rows, self.yrows = _band.full_runs(NY, NX)
         self.region = None
+        self._vel_last = (None, None)   # (sampler, field key) and the velocities of a steady or piecewise field
         self.steps = 0
         self._moved = 0.0  # Courant distance moved since the last band rebuild
         self.v0 = self.volume()
@@ -266,8 +267,15 @@ class LevelSet(Tracker):
         largest of them.
 
         In the default form the region is the band's nodes: an undeclared field is evaluated and
-        a separable one scaled there only, and an undeclared field's speed is the band's.
+        a separable one scaled there only, and an undeclared field's speed is the band's. A steady or
+        piecewise field gives the same arrays for the same piece: the last answer is kept for it (the
+        three stages of most steps ask for one piece).
         """
+        pieced = s.kind in ("steady", "piecewise")
+        if pieced:
+            key = (s, s.flow.field_key(t))
+            if self._vel_last[0] == key:
+                return self._vel_last[1]
         region = self.region if band_form else None
         speed = s.max_speed(t, region)
         u = v = un = vn = None
@@ -278,6 +286,8 @@ class LevelSet(Tracker):
         if exact:
             vn, un = s.nodes(t, exact=True)
             speed = max(speed, float(np.abs(un).max(initial=0.0)), float(np.abs(vn).max(initial=0.0)))
+        if pieced:
+            self._vel_last = (key, (u, v, speed, un, vn))
         return (u, v, speed, un, vn)
 
     def _stage_velocities(self, flow, t, dt):
