@@ -467,6 +467,11 @@ FILES.update({
                           "python -m benchmarks.ab_sph --speed --rounds 2 --only droplet-paper droplet-physical "
                           "droplet-paper-csf still-tank dam-break dam-break-paper laplace-drop sessile-drop "
                           "sessile-drop-image-wall disk dam-break-r2-whole --json results/sph_ab_speed.json"),
+    "grid_ab_speed.json": ("data", "every grid tracker's time step against the code before its sweeps and velocity "
+                           "sampling were rewritten (f9793f8), side by side and interleaved: CPU microseconds a step "
+                           "of each (the best burst of 40 steps over 3 runs of 21), and their ratio",
+                           "python -m benchmarks.ab_grid --base CHECKOUT_OF_f9793f8 --timing --rounds 21 --runs 3 "
+                           "--json results/grid_ab_speed.json"),
     "pysph_speed_default.json": ("data", "whole dam-break runs, ours (the default, physical configuration) against "
                                  "PySPH's dam_break_2d at the same particle counts, alternated: fluid particle-steps "
                                  "per CPU second",
