@@ -231,40 +231,39 @@ FILES = {
     "README.md": ("page", "this page", REPORT_CMD),
     "index.html": ("page", "this page as HTML", REPORT_CMD),
     "fig1_translation_setup.png": (
-        "paper", "**Fig. 1, the translation's set-up** (Li et al. 2011, Fig. 1): (a) the velocity field, "
+        "paper", "**Fig. 1, the translation's set-up**: (a) the velocity field, "
         "(b) the exact cell fractions of the square on the 100 x 100 grid, (c) the marker particles at spacing "
         "0.01 and (d) the boundary markers (red) apart from the interior ones.", REPORT_CMD),
     "fig2_translation.png": (
-        "paper", "**Fig. 2, the translated square** (Li et al. 2011, Fig. 2) at n = 100: each column one tracker, "
+        "paper", "**Fig. 2, the translated square** at n = 100: each column one tracker, "
         "each row one output time; solid, the tracker's interface; dashed, the exact square. Hirt-Nichols and FCT "
         "carry the axis-aligned square exactly, and the marker particles nearly so (E at round-off); flair, youngs "
         "and the level set round its corners.", REPORT_CMD),
     "fig3_rotation_setup.png": (
-        "paper", "**Fig. 3, the slotted disk's set-up** (Li et al. 2011, Fig. 3): the rigid rotation, the exact cell "
+        "paper", "**Fig. 3, the slotted disk's set-up**: the rigid rotation, the exact cell "
         "fractions of the disk, its marker particles and the marked boundary.", REPORT_CMD),
     "fig4_rotation.png": (
-        "paper", "**Fig. 4, the slotted disk after a quarter and a half turn** (Li et al. 2011, Fig. 4) at n = 100, "
-        "zoomed on the slot, where the trackers differ (the first column shows the whole disk and the zoomed box). "
-        "Dashed: the exact disk. Read the slot's walls and corners, where the methods differ: fct and hirt-nichols "
-        "leave wavy walls, flair, youngs and the level set round the corners by about a cell, and the marker "
-        "polygon keeps them.", REPORT_CMD),
+        "paper", "**Fig. 4, the slotted disk** after a quarter and a half turn at n = 100, "
+        "zoomed on the slot (the first column shows the whole disk and the zoomed box); dashed, the exact disk. "
+        "Read the slot's walls and corners, where the methods differ: fct and hirt-nichols leave wavy walls, flair, "
+        "youngs and the level set round the corners by about a cell, and the marker polygon keeps them.", REPORT_CMD),
     "fig5_shear_setup.png": (
-        "paper", "**Fig. 5, the reversing shear's set-up** (Li et al. 2011, Fig. 5): Rudman's vortex, the circle's "
+        "paper", "**Fig. 5, the reversing shear's set-up**: Rudman's vortex, the circle's "
         "exact cell fractions, its markers and the marked boundary.", REPORT_CMD),
     "fig6_shear.png": (
-        "paper", "**Fig. 6, the reversing shear** (Li et al. 2011, Fig. 6) at n = 100. At t = 1 s, the turning "
+        "paper", "**Fig. 6, the reversing shear** at n = 100. At t = 1 s, the turning "
         "point, no exact shape is known: the dotted curve there is the marker particles' interface, a reference "
         "drawn for the eye, not an error measure. At t = 2 s the exact circle (dashed) is back and E is measured.",
         REPORT_CMD),
     "pareto.png": (
         "cost", "**Cost against accuracy.** Each panel one case; each line one tracker across n = 50, 100, 200 "
         "(marker size grows with n); run time of the advance calls against E at the last output, log-log. Lower "
-        "left is better; the dotted staircase is the Pareto frontier of the volume methods. The marker particles "
-        "(dashed, hollow) are Lagrangian markers, not a volume method, and stand apart.", REPORT_CMD),
+        "left is better; the dotted staircase is the Pareto frontier of the volume methods; the marker particles "
+        "(dashed, hollow) stand apart from it.", REPORT_CMD),
     "convergence.png": (
         "cost", "**Convergence.** E at each case's last output against n, log-log, with the least-squares order p "
-        "(E ~ n^-p) in each legend. Errors below 1e-10 are round-off (a tracker that is exact on that case, as "
-        "Hirt-Nichols and FCT are on the translation): drawn hollow in the grey band and left out of the fit.",
+        "(E ~ n^-p) in each legend. Errors below 1e-10 are round-off (a tracker exact on that case): drawn hollow in "
+        "the grey band and left out of the fit.",
         REPORT_CMD),
     "errors.md": ("data", "every error at every grid and the published values beside ours, as tables", REPORT_CMD),
     "errors.csv": ("data", "the long table behind errors.md: case, tracker, n, time, E, E_abs, volume error, run "
@@ -284,7 +283,7 @@ FILES.update({
         "its particles in x order zig-zags between top and bottom; particles past the wall's end are counted at "
         "the edge.", _SPHINV),
     "spread.png": (
-        "sph", "**Spreading of the droplet as printed, and with one ingredient changed**: base radius and height "
+        "sph", "**Spreading of the droplet**, as printed and with one ingredient changed: base radius and height "
         "against time, 18-35 ms. The paper's model is the black dashed reference (surface tension off coincides "
         "with it); the dotted lines are the paper's maximum spread (24 ms) and end of rebound (33 ms). No run "
         "that keeps the energy budget shows the paper's rebound; the one that recoils (CSF on the zig-zag "
@@ -299,8 +298,8 @@ FILES.update({
         "the curves do not converge (RMS differences in the title).",
         "python -m benchmarks.sph_convergence --config paper --out results"),
     "sph_convergence_remedy.png": (
-        "sph", "**Resolution study with delta-SPH, a small artificial viscosity and a viscosity that dominates "
-        "it** (fixed dt): the differences between successive resolutions shrink, about first order, until the "
+        "sph", "**Resolution study with delta-SPH**, a small artificial viscosity and a viscosity that dominates "
+        "it (fixed dt): the differences between successive resolutions shrink, about first order, until the "
         "film reaches the wall's end near 27 ms.",
         "python -m benchmarks.sph_convergence --config remedy --out results"),
     "sph_convergence_remedy-adaptive.png": (
@@ -321,7 +320,7 @@ FILES.update({
         _PHYS + " --levels 1 2 4 8 --set wall_cohesion=pressure "
         "--tag _cohesive_pressure"),
     "sph_physical_early.png": (
-        "sph", "**The first 0.3 ms after contact against Wagner's 2D law**, log-log: the half-width of the "
+        "sph", "**The first 0.3 ms after contact**, against Wagner's 2D law, log-log: the half-width of the "
         "lowest particle layer against the time since the analytic contact, at four resolutions and two sound "
         "speeds. Between the grey lines (20-60 us) the finest runs follow 2 sqrt(R V t).",
         "python -m benchmarks.sph_physical --early-impact --out results"),
@@ -332,7 +331,7 @@ FILES.update({
         "NUMBA_NUM_THREADS=1 python -m benchmarks.vof3d --only cost --big --json results/vof3d_cost.json "
         "--figure results/vof3d_cost.png"),
     "vof3d_shape.png": (
-        "3d", "**LeVeque's deformation at 64^3, youngs (Youngs normals)**: the iso-surface C = 0.5 at the most "
+        "3d", "**LeVeque's deformation at 64^3**, youngs (Youngs normals): the iso-surface C = 0.5 at the most "
         "stretched time T/2 = 1.5 and back at T = 3, beside the exact sphere at T (the iso-surface of its exact "
         "cell fractions); marching cubes from scikit-image, drawn with matplotlib. At 64^3 the sheet at T/2 is "
         "thinner than a cell in places, tears into holes, and returns as a sphere with fragments beside it.",
@@ -343,8 +342,8 @@ FILES.update({
         "NUMBA_NUM_THREADS=1 python -m benchmarks.speed --out results"),
     "pareto_speed.png": (
         "speed", "**E at n = 200 against the time per step** on the slotted disk (default mode, one thread), "
-        "the Pareto frontier of the volume and level-set methods circled. The marker particles (red triangle) are "
-        "Lagrangian markers, not a volume method, and are drawn apart, off the frontier.",
+        "the Pareto frontier of the volume and level-set methods circled; the marker particles (red triangle) are "
+        "drawn apart, off the frontier.",
         "NUMBA_NUM_THREADS=1 python -m benchmarks.speed --out results"),
     # data
     "bench.json": ("data", "throughput of every tracker, full grid against active set, n = 128-4096, and E at the "
@@ -362,9 +361,9 @@ FILES.update({
                      "reconstruction, dilatation)", "python -m benchmarks.vof_gap --json results/vof_gap.json"),
     "vof_hn_flair.json": ("data", "hirt-nichols and flair convergence at n = 50-400",
                           "NUMBA_NUM_THREADS=1 python -m tests.test_vof_flair --out results/vof_hn_flair.json"),
-    "vof3d_leveque.json": ("data", "3D: youngs (Youngs and MYC normals) on LeVeque's deformation at 32^3, 64^3 and "
-                           "128^3, E = sum |C - C_exact| h^3 at T = 3, volume error and run time, beside the "
-                           "published figures at each grid with their source status (docs/notes: vof-3d)",
+    "vof3d_leveque.json": ("data", "3D: youngs (Youngs and MYC normals) on LeVeque's deformation at 32^3-128^3: "
+                           "E_abs at T = 3, volume error and run time, beside the published values and their source "
+                           "status (docs/notes: vof-3d)",
                            "NUMBA_NUM_THREADS=1 python -m benchmarks.vof3d --only errors "
                            "--json results/vof3d_leveque.json"),
     "vof3d_leveque_more.json": ("data", "3D: hirt-nichols and fct on LeVeque's deformation at 32^3 and 64^3 (not "
@@ -375,9 +374,9 @@ FILES.update({
                         "grid, 32^3 to 256^3, interleaved from the same states, bitwise the same fields",
                         "NUMBA_NUM_THREADS=1 python -m benchmarks.vof3d --only cost --big "
                         "--json results/vof3d_cost.json --figure results/vof3d_cost.png"),
-    "levelset3d.json": ("data", "3D: the level set (narrow band on) on LeVeque's deformation and the 3D translation "
-                        "at 32^3, 64^3 and 128^3 (the full grid beside it at 32^3), E = sum |C - C_exact| h^3 at T "
-                        "and the volume change, with run times (docs/notes: vof-3d, the level-set section)",
+    "levelset3d.json": ("data", "3D: the level set (narrow band; the full grid beside it at 32^3) on LeVeque's "
+                        "deformation and the 3D translation at 32^3-128^3: E_abs at T, volume change and run time "
+                        "(docs/notes: vof-3d, its level-set section)",
                         "NUMBA_NUM_THREADS=1 python -m benchmarks.levelset3d --grids 32,64 --full 32 "
                         "--json results/levelset3d.json && NUMBA_NUM_THREADS=1 python -m benchmarks.levelset3d "
                         "--grids 128 --json results/levelset3d.json --merge"),
@@ -488,16 +487,16 @@ FILES.update({
                               "--configs paper,default --state-dir /tmp/sph_states "
                               "--json results/sph_step_profile.json"),
 })
-SECTION_INTROS_SPH = (f"The droplet of Li et al. 2011, sec. 3, as printed and in a physical configuration; what "
-                      f"each run shows is in the notes [{os.path.basename(_NOTE_PAPER)}](../{_NOTE_PAPER}) and "
-                      f"[{os.path.basename(_NOTE_PHYS)}](../{_NOTE_PHYS}).")
+SECTION_INTROS_SPH = (f"The droplet as printed and in a physical configuration; what each run shows is in the notes "
+                      f"on [the droplet as printed](../{_NOTE_PAPER}) and [the physical droplet](../{_NOTE_PHYS}).")
 
 
-for _case, _n, _cyc, _ in STRESS:
+for _i, (_case, _n, _cyc, _) in enumerate(STRESS):
     FILES[f"stability_{_case}.png"] = (
-        "stability", f"**Stability map, {_case}** ({_cyc} period at n = {_n}): against the Courant number per face "
-        "component, the final E (x: not stable), the largest volume drift, and the volume clipped to keep C in "
-        "[0, 1]. A dotted vertical line marks each tracker's largest stable Courant number.", REPORT_CMD)
+        "stability", f"**Stability map, {_case}** ({_cyc} period at n = {_n})" + (
+            ": against the Courant number per face component, the final E (x: not stable), the largest volume "
+            "drift, and the volume clipped to keep C in [0, 1]. A dotted vertical line marks each tracker's "
+            "largest stable Courant number." if _i == 0 else ", drawn as the map above."), REPORT_CMD)
 
 
 def _notes_dir(out_dir):
@@ -535,7 +534,7 @@ CAVEATS = [
 ]
 
 
-def _case_blocks(summaries, case, n):
+def _case_blocks(summaries, case, n, describe=True):
     from trackbench.flows import get_case
     from trackbench.flows.published import published
 
@@ -544,36 +543,42 @@ def _case_blocks(summaries, case, n):
     c = get_case(case)
     pub = published(case, n)
     definition = pub[0].definition if pub else "normalised"
-    where = f"; {pub[0].source}, {pub[0].table}" if pub else "; the paper's grid, no published error values"
-    blocks = [Block("h3", f"{case}, n = {n} ({definition}{where})"), Block("p", c.description + ".")]
+    where = f"; {pub[0].source}, {pub[0].table}" if pub else "; the paper's grid"  # no error values: see CAVEATS
+    blocks = [Block("h3", f"{case}, n = {n} ({definition}{where})")]
+    if describe:  # a case's description stands at its first grid only
+        blocks.append(Block("p", c.description + "."))
     rows = case_rows(summaries, case, n)
     if not rows:
         return blocks + [Block("p", "Not run.")]
     show = "E_abs" if definition == "absolute" else "E"
-    head = ["rank", "tracker", "E" if show == "E" else "E_abs [m2]", "published counterpart",
-            "published", "ours / published", "verdict", "max volume error", "run time [s]", "M cell-steps/s"]
+    # the published counterpart in one cell, "-" where there is none (most rows), no column where no row has one
+    counter = any(r.get("published_method") for r in rows)
+    head = ["rank", "tracker", "E" if show == "E" else "E_abs [m2]"] + \
+        ["published counterpart: value, ours / published, verdict"] * counter + \
+        ["max volume error", "run time [s]", "M cell-steps/s"]
     table = []
     for r in rows:
         if r["status"] != "ok":
-            table.append(["", r["tracker"], r["status"]] + [""] * 7)
+            table.append(["", r["tracker"], r["status"]] + [""] * (len(head) - 3))
             continue
-        table.append([str(r["rank"]), r["tracker"], _f(r[show]), r["published_method"] or "none",
-                      _f(r["published"]), _f(r["ours_over_published"], ".2f"), verdict(r), _f(r["volume_error"], ".1e"),
-                      _f(r["runtime_s"], ".2f"), _f(r["M_cell_steps_per_s"], ".0f")])
-    if not any(r.get("published_method") for r in rows):   # no counterpart at this grid: no empty columns
-        keep = [i for i, h in enumerate(head) if h not in ("published counterpart", "published", "ours / published",
-                                                           "verdict")]
-        head, table = [head[i] for i in keep], [[row[i] for i in keep] for row in table]
+        against = _against(r["published_method"], r["published"], r["ours_over_published"])
+        table.append([str(r["rank"]), r["tracker"], _f(r[show])] + [against] * counter +
+                     [_f(r["volume_error"], ".1e"), _f(r["runtime_s"], ".2f"), _f(r["M_cell_steps_per_s"], ".0f")])
     blocks.append(Block("table", header=head, items=table))
     best = state_of_the_art(case, n)
     if best is not None:
         others = [p for p in pub if p.tracker is None]
         rest = [p for p in others if p is not best]
-        blocks.append(Block("p", f"State of the art at this grid: **{best.method}, {best.value:.3e}**"
+        blocks.append(Block("p", f"State of the art: **{best.method}, {best.value:.3e}**"
                                  + (f" ({best.note})" if best.note else "") + "."
-                                 + (f" {len(rest)} other published methods at this grid: [errors.md](errors.md)."
-                                    if rest else "")))
+                                 + (f" {len(rest)} other published method{'s' * (len(rest) > 1)}: "
+                                    "[errors.md](errors.md)." if rest else "")))
     return blocks
+
+
+def _against(method, value, q):
+    """One table cell: the published counterpart, its value, ours / published and the verdict ("-": none)."""
+    return f"{method}: {_f(value)}, {_f(q, '.2f')}, {verdict({'ours_over_published': q})}" if method else "-"
 
 
 def verdict_rows(summaries) -> list:
@@ -623,7 +628,9 @@ def stability_blocks(out_dir, stress):
         if said:  # the criteria are the same for every map: state them once
             intro = intro.split(" (per face component")[0] + "; criteria as above."
         said = True
-        blocks += [Block("p", intro), Block("table", header=head, items=rows)]
+        keep = [i for i in range(len(head)) if any(row[i] for row in rows)]  # no column that no row fills
+        blocks += [Block("p", intro), Block("table", header=[head[i] for i in keep],
+                                            items=[[row[i] for i in keep] for row in rows])]
     return blocks
 
 
@@ -682,6 +689,16 @@ def rows_3d(out_dir) -> list:
     return out
 
 
+def _status(p) -> str:
+    return "verified" if p.verified else "second-hand"
+
+
+def _counterpart_3d(row, pub):
+    """``(published value, ours / published)`` of the method :data:`COUNTERPARTS_3D` holds ``row`` against."""
+    p = next((p for p in pub if p.method == COUNTERPARTS_3D.get(row["label"])), None)
+    return p, (row["l1_error_abs"] / p.value if p else float("nan"))
+
+
 def verdict_rows_3d(out_dir) -> list:
     """Rows of the Verdict table for LeVeque's deformation at each published grid our 3D results reach."""
     from trackbench.flows.published import published_3d
@@ -697,11 +714,9 @@ def verdict_rows_3d(out_dir) -> list:
         top = min(here, key=lambda r: r["l1_error_abs"])
         counterparts = []
         for r in here:
-            match = [p for p in pub if p.method == COUNTERPARTS_3D.get(r["label"])]
-            if match:
-                q = r["l1_error_abs"] / match[0].value
-                counterparts.append(f"{r['label']} {verdict({'ours_over_published': q})} ({q:.2f}, against "
-                                    f"{match[0].method}, {'verified' if match[0].verified else 'second-hand'})")
+            p, q = _counterpart_3d(r, pub)
+            if p:
+                counterparts.append(f"{r['label']} {verdict({'ours_over_published': q})} ({q:.2f}, {_status(p)})")
         out.append([f"leveque-deformation, n = {n}^3", "absolute-3d", f"{top['label']} {top['l1_error_abs']:.3e}",
                      f"{best.method} {best.value:.3e}", "; ".join(counterparts) or "none"])
     return out
@@ -717,7 +732,7 @@ def three_d_blocks(out_dir) -> list:
     case = get_case_3d("leveque-deformation")
     definition = DEFINITIONS.get("absolute-3d", "E = sum |C - C_exact| dx dy dz")
     b = [Block("h2", "Three dimensions"),
-         Block("p", f"LeVeque's deformation (leveque-deformation): {case.description}. Every value below, ours "
+         Block("p", f"leveque-deformation: {case.description}. Every value below, ours "
                     f"and published, is the error at T = 3 on one definition, E_abs = {definition}. The "
                     "deformation has no exact shape at T/2. Source status: verified, read in the source itself; "
                     "second-hand, as quoted, the source not read. Ours: CFL 0.25 per face component, one thread, "
@@ -736,28 +751,22 @@ def three_d_blocks(out_dir) -> list:
         best = min(pub, key=lambda p: p.value) if pub else None
         table = []
         for r in sorted(here, key=lambda r: r["l1_error_abs"]):
-            match = [p for p in pub if p.method == COUNTERPARTS_3D.get(r["label"])]
-            p = match[0] if match else None
-            q = r["l1_error_abs"] / p.value if p else float("nan")
+            p, q = _counterpart_3d(r, pub)
             table.append([r["label"], _f(r["l1_error_abs"]), _f(r["volume_error"], ".1e"), _f(r["runtime_s"], ".1f"),
-                          p.method if p else "none", _f(p.value) if p else "",
-                          ("verified" if p.verified else "second-hand") if p else "", _f(q, ".2f"),
-                          verdict({"ours_over_published": q}),
+                          _against(p.method, p.value, q) if p else "-",
                           f"{r['l1_error_abs'] / best.value:.2f}" if best else ""])
         if table:
+            # the state of the art and each value's source status: the Verdict and the published table below
             b.append(Block("table", header=["tracker", "E_abs [m3]", "max volume error", "run time [s]",
-                                            "published counterpart", "published", "source", "ours / published",
-                                            "verdict", "ours / state of the art"], items=table))
+                                            "published counterpart: value, ours / published, verdict",
+                                            "ours / state of the art"], items=table))
         if here and absent:
             b.append(Block("p", f"Not run at {n}^3: {', '.join(absent)}."))
-        if best:
-            b.append(Block("p", f"State of the art at {n}^3: **{best.method}, {best.value:.3e}**."))
     # every published value once, in one table over the grids (repeated per grid it doubled the section)
     methods = {}
     for n in case.grids:
         for p in published_3d("leveque-deformation", n):
-            methods.setdefault(p.method, {"src": f"{p.source}, {p.table}",
-                                          "status": "verified" if p.verified else "second-hand"})[n] = p.value
+            methods.setdefault(p.method, {"src": f"{p.source}, {p.table}", "status": _status(p)})[n] = p.value
     if methods:
         b.append(Block("h3", "Published values on LeVeque's deformation"))
         b.append(Block("table", header=["method"] + [f"{n}^3" for n in case.grids] + ["source", "status"],
@@ -794,8 +803,8 @@ def build_page(out_dir, summaries, stress, notes=(), html_here=False) -> list:
                      "once with `trackbench compare --case C --n N`.")]
     order = [c for c in grids if not c.startswith("paper-")] + [c for c in grids if c.startswith("paper-")]
     for case in order:
-        for n in grids[case]:
-            b += _case_blocks(summaries, case, n)
+        for i, n in enumerate(grids[case]):
+            b += _case_blocks(summaries, case, n, describe=i == 0)
     b += three_d_blocks(out_dir)
     b += [Block("h2", "Figures"), Block("h3", "The paper's three tests (Li et al. 2011, Figs. 1-6)")]
     b += _figure_blocks(out_dir, "paper")
@@ -816,15 +825,14 @@ def build_page(out_dir, summaries, stress, notes=(), html_here=False) -> list:
     b += [Block("h2", "Data files")] + data_blocks(out_dir, described)
     if notes:
         b += [Block("h2", "Research notes"),
-              Block("ul", items=[f"[{os.path.basename(p)}]({p})" + (f": {t}" if t else "") for p, t in notes])]
+              Block("ul", items=[f"[{t.replace('`', '') or os.path.basename(p)}]({p})" for p, t in notes])]
     b += [Block("h2", "Regenerate"), Block("pre", REGENERATE)]
     return b
 
 
 #: Titles and introductions of the sections other modules' figures go to.
 SECTION_TITLES = {"sph": "The SPH droplet (Li et al. 2011, sec. 3)", "speed": "Speed"}
-SECTION_INTROS = {"sph": SECTION_INTROS_SPH,
-                  "speed": "Throughput measured side by side, interleaved, on one thread (`trackbench bench`)."}
+SECTION_INTROS = {"sph": SECTION_INTROS_SPH}  # the speed figures' captions say how they were measured
 REGENERATE = f"""# this page, its figures and tables, and the sweeps and stability maps behind them
 # (reused from the runs folder; about 20 min on one core from nothing)
 {REPORT_CMD}

@@ -479,7 +479,7 @@ def stability_table(datasets):
              "Stable: finite, fractions within [0, 1], volume drift within tolerance, final E at most "
              f"{L1_FACTOR:g} x the best over the Courant numbers and below 1 (an empty grid's). The largest stable "
              "Courant number is the top of the lowest run of stable values. Commit "
-             f"{a0.get('git_commit', '?')}.")
+             f"{a0.get('git_commit', '?')[:12]}.")
     header = ["tracker", "declared cfl_limit", "largest stable Courant number", "first unstable one above it", "why",
               "final E at the largest stable one", "unstable below it"]
     rows = []

@@ -31,10 +31,11 @@ def test_three_d_section_sets_ours_beside_the_published_values(tmp_path):
     (table,) = ours_tables  # only 128^3 has rows; 32^3 and 64^3 say "Not run"
     rows = {r[0]: r for r in table.items}
     assert set(rows) == {"youngs", "youngs normal=myc", "fct"}  # the first file's myc row wins
-    assert rows["youngs"][4] == youngs.method and rows["youngs"][8] == "missed by 50%"
-    assert rows["youngs normal=myc"][8] == "met" and rows["youngs normal=myc"][7] == "0.50"
-    assert rows["youngs"][6] == ("verified" if youngs.verified else "second-hand")
-    assert rows["fct"][4] == "none" and rows["fct"][8] == ""
+    # the counterpart in one cell: method, value, ours / published, verdict
+    assert rows["youngs"][4] == f"{youngs.method}: {youngs.value:.3e}, 1.50, missed by 50%"
+    myc = rows["youngs normal=myc"][4]
+    assert myc.startswith(lvira.method) and myc.endswith(", 0.50, met")
+    assert rows["fct"][4] == "-"
     text = " ".join(b.text for b in blocks)
     # every published value once, in one table over the grids, with its source status
     listed = {r[0]: r for r in published_table.items}
