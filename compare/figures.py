@@ -44,6 +44,8 @@ import numpy as np
 
 from trackbench.io import write_png, write_text
 
+from .sweep import STATUS_WORDS, last_output
+
 #: Paper figure -> (case, file stem).
 PAPER_FIGURES = {
     2: ("paper-translation", "fig2_translation"),
@@ -605,11 +607,6 @@ def convergence_figure(summary, path):
 # Tables
 # ---------------------------------------------------------------------------------------------
 
-def _final_index(summary, case):
-    times = summary.time.sel(case=case).values
-    return int(np.flatnonzero(np.isfinite(times)).max())
-
-
 def final_error(summary, tracker, case, n, variable="l1_error"):
     """``variable`` (``l1_error`` or ``l1_error_abs``) at the case's last output; NaN if not run or failed."""
     if n not in [int(v) for v in summary.n.values] or tracker not in summary.tracker.values:
@@ -617,7 +614,7 @@ def final_error(summary, tracker, case, n, variable="l1_error"):
     s = _sel(summary, tracker=tracker, case=case, n=n)
     if int(s.status) != 0:
         return float("nan")
-    return float(s[variable].values[_final_index(summary, case)])
+    return float(s[variable].values[last_output(summary.time.sel(case=case).values)])
 
 
 def error_rows(summary):
@@ -634,7 +631,7 @@ def error_rows(summary):
                 for k, t in enumerate(times):
                     if not np.isfinite(t):
                         continue
-                    last = k == int(np.flatnonzero(np.isfinite(times)).max())
+                    last = k == last_output(times)
                     rows.append({
                         "case": case, "tracker": tr, "n": n, "time": float(t),
                         "status": STATUS_WORDS[int(s.status)],
@@ -691,10 +688,6 @@ def published_block(summary) -> list:
                     f"{r.method} {r.value:.3e}" + (f" ({r.note})" if r.note else "") for r in others) + ".")
             out.append("")
     return out
-
-
-#: A configuration's summary status in words (compare/sweep.py: 3 is a tracker with no form in the case's dims).
-STATUS_WORDS = {0: "ok", 1: "failed", 2: "not run", 3: "refused"}
 
 
 def _status_word(sel):

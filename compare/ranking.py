@@ -37,11 +37,6 @@ def figure_name(case: str, n: int) -> str:
     return f"interfaces__{case}__n{n}.png"
 
 
-def _final(summary, case):
-    times = summary.time.sel(case=case).values
-    return int(np.flatnonzero(np.isfinite(times)).max())
-
-
 def tracker_label(tracker: str, params) -> str:
     """``youngs`` or ``youngs normal=elvira``: the tracker and its non-default parameters."""
     from trackbench.trackers import available
@@ -61,13 +56,13 @@ def ranking_rows(summary, case: str, n: int, params=()) -> list:
     from trackbench.flows.published import published
 
     from .figures import _sel
-    from .sweep import parse_tracker_label
+    from .sweep import STATUS_WORDS, last_output, parse_tracker_label
 
-    k = _final(summary, case)
+    k = last_output(summary.time.sel(case=case).values)
     rows = []
     for tr in map(str, summary.tracker.values):
         s = _sel(summary, tracker=tr, case=case, n=n)
-        status = {0: "ok", 1: "failed", 2: "not run"}[int(s.status)]
+        status = STATUS_WORDS[int(s.status)]
         e, e_abs = float(s.l1_error.values[k]), float(s.l1_error_abs.values[k])
         vol = s.volume_error.values
         vol = float(np.nanmax(np.abs(vol))) if np.isfinite(vol).any() else float("nan")
@@ -108,8 +103,9 @@ def state_of_the_art(case: str, n: int):
     return min(rows, key=lambda r: r.value) if rows else None
 
 
-def _e(v, fmt=".3e"):
-    return f"{v:{fmt}}" if np.isfinite(v) else "-"
+def fmt_value(v, fmt=".3e") -> str:
+    """``v`` in ``fmt``, or "-" where it is not a finite number."""
+    return f"{v:{fmt}}" if isinstance(v, float) and np.isfinite(v) else "-"
 
 
 def format_ranking(rows, case: str, n: int) -> str:
@@ -129,9 +125,9 @@ def format_ranking(rows, case: str, n: int) -> str:
             continue
         pub = (f"{r['published_method']}: {r['published']:.3e} ({r['published_definition']}), "
                f"ours / published = {r['ours_over_published']:.2f}") if r["published_method"] else "none"
-        out.append(f"{r['rank']:>4d}  {r['tracker']:24s} {_e(r['E'])} {_e(r['E_abs'])} "
-                   f"{_e(r['volume_error'], '.1e'):>10s} "
-                   f"{r['runtime_s']:8.3f}s {_e(r['M_cell_steps_per_s'], '14.1f')}  {pub}")
+        out.append(f"{r['rank']:>4d}  {r['tracker']:24s} {fmt_value(r['E'])} {fmt_value(r['E_abs'])} "
+                   f"{fmt_value(r['volume_error'], '.1e'):>10s} "
+                   f"{r['runtime_s']:8.3f}s {fmt_value(r['M_cell_steps_per_s'], '14.1f')}  {pub}")
     out.append("")
     notes = ("E: Rudman's normalised L1 error at the last output, " + DEFINITIONS["normalised"].split(" (")[0]
              + "; E_abs: " + DEFINITIONS["absolute"].split(" (")[0] + " [m2]; volume err: the largest |relative "

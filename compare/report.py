@@ -30,6 +30,8 @@ import sys
 
 import numpy as np
 
+from .ranking import fmt_value as _f
+
 PAGE = "README.md"
 #: The trackers of the page's sweeps and stability maps ("all": every registered one).
 TRACKERS = "all"
@@ -65,10 +67,6 @@ class SweepPlan:
     cases: tuple
     ns: tuple
     params: tuple = ()
-
-    @property
-    def param_dict(self):
-        return dict(self.params)
 
 
 def published_grids() -> dict:
@@ -120,7 +118,7 @@ def run_page_sweeps(runs, workers=1, log=None) -> list:
     out = []
     for plan in page_sweeps():
         folder = os.path.join(runs, plan.folder)
-        configs = expand(plan.trackers, ",".join(plan.cases), list(plan.ns), None, plan.param_dict)
+        configs = expand(plan.trackers, ",".join(plan.cases), list(plan.ns), None, dict(plan.params))
         check_budgets(configs)
         run_sweep(configs, folder, workers=workers, log=log or (lambda m: None))
         out.append((plan, folder))
@@ -175,19 +173,11 @@ def load_page_stress(runs) -> dict:
 # ---------------------------------------------------------------------------------------------
 
 def _summaries(runs):
-    """``[(plan, summary)]`` for the page's sweeps found under ``runs``."""
-    from .gate import load_summary
+    """``[(plan, summary)]`` for the page's sweeps found under ``runs`` (file paths made absolute)."""
+    from .figures import load_sweeps
 
-    out = []
-    for plan in page_sweeps():
-        path = os.path.join(runs, plan.folder, "summary.nc")
-        if os.path.isfile(path):
-            s = load_summary(path, "sweep summary")
-            files = [os.path.abspath(os.path.join(runs, plan.folder, f)) if f else "" for f in
-                     s.file.values.astype(str).ravel()]
-            s["file"] = (s.file.dims, np.array(files, dtype=object).reshape(s.file.shape).astype(str))
-            out.append((plan, s))
-    return out
+    folders = [(plan, os.path.join(runs, plan.folder)) for plan in page_sweeps()]
+    return [(plan, load_sweeps(d)) for plan, d in folders if os.path.isfile(os.path.join(d, "summary.nc"))]
 
 
 def case_rows(summaries, case, n) -> list:
@@ -215,10 +205,6 @@ def verdict(row) -> str:
         return "met"
     pct = 100 * (q - 1)
     return f"missed by {pct:.0f}%" if pct >= 1 else f"missed by {pct:.1f}%"  # 1.004 is not "missed by 0%"
-
-
-def _f(v, fmt=".3e"):
-    return f"{v:{fmt}}" if isinstance(v, float) and np.isfinite(v) else "-"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -608,12 +594,11 @@ def verdict_rows(summaries) -> list:
     return out
 
 
-def _figure_blocks(out_dir, section):
-    blocks = []
-    for name, (sec, caption, _cmd) in FILES.items():
-        if sec == section and name.endswith(".png") and os.path.isfile(os.path.join(out_dir, name)):
-            blocks.append(Block("figure", caption, src=name))
-    return blocks
+def _figure_blocks(out_dir, section, names=None):
+    """A figure block for each figure of ``section`` in :data:`FILES` (or of ``names``) found in ``out_dir``."""
+    return [Block("figure", caption, src=name) for name, (sec, caption, _) in FILES.items()
+            if (name in names if names else sec == section) and name.endswith(".png")
+            and os.path.isfile(os.path.join(out_dir, name))]
 
 
 def stability_blocks(out_dir, stress):
@@ -623,7 +608,7 @@ def stability_blocks(out_dir, stress):
     for case, n, cycles, _ in STRESS:
         if case not in stress:
             continue
-        blocks += _figure_blocks_named(out_dir, f"stability_{case}.png")
+        blocks += _figure_blocks(out_dir, "stability", [f"stability_{case}.png"])
         head, rows, intro = stability_table(stress[case])
         if said:  # the criteria are the same for every map: state them once
             intro = intro.split(" (per face component")[0] + "; criteria as above."
@@ -632,11 +617,6 @@ def stability_blocks(out_dir, stress):
         blocks += [Block("p", intro), Block("table", header=[head[i] for i in keep],
                                             items=[[row[i] for i in keep] for row in rows])]
     return blocks
-
-
-def _figure_blocks_named(out_dir, name):
-    sec, caption, _ = FILES[name]
-    return [Block("figure", caption, src=name)] if os.path.isfile(os.path.join(out_dir, name)) else []
 
 
 def data_blocks(out_dir, described):

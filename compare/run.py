@@ -51,7 +51,7 @@ def _resolve(tracker, case):
     case = find_case(case) if isinstance(case, str) else case
     if not isinstance(case, (Case, Case3D)):
         raise TypeError(f"case must be a preset name, a flows.Case or a flows.Case3D, got {case!r}")
-    cls.check_dims(_dims(case))          # before any work: a 2D-only tracker on a 3D case is refused here
+    cls.check_dims(case_dims(case))          # before any work: a 2D-only tracker on a 3D case is refused here
     return cls, case
 
 
@@ -59,8 +59,6 @@ def case_dims(case) -> int:
     """Space dimensions of a case (a 2D :class:`~trackbench.flows.Case` says nothing: 2)."""
     return int(getattr(case, "dims", 2))
 
-
-_dims = case_dims
 
 
 def _cells(grid) -> int:
@@ -312,7 +310,7 @@ def run_record(tracker: str | type[Tracker], case: str | Case, *, n: int | None 
         trk.initialize(case.shape)
     init_s = _time.perf_counter() - t0
 
-    three = _dims(case) == 3
+    three = case_dims(case) == 3
 
     def exact_fractions(shape):
         return shape.cell_fractions(grid) if three else cell_fractions(shape.polygon(), grid)
@@ -444,7 +442,7 @@ def _record(records, grid, cls, case, trk, history, courant, steps, runtime, com
     iface = np.full((len(records), nvert, 2), np.nan)
     for k, r in enumerate(records):
         iface[k, : len(r["interface"])] = r["interface"]
-    three = _dims(case) == 3
+    three = case_dims(case) == 3
     space = ("z", "y", "x") if three else ("y", "x")
     volume_units = "m3" if three else "m2"
     data = {

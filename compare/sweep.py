@@ -62,6 +62,8 @@ TIME_METRICS = ("l1_error", "l1_error_abs", "volume_error")
 #: Scalars per configuration.
 SCALAR_METRICS = ("runtime_s", "compile_s", "steps")
 STATUS_OK, STATUS_FAILED, STATUS_MISSING, STATUS_REFUSED = 0, 1, 2, 3
+#: A configuration's status in words.
+STATUS_WORDS = {STATUS_OK: "ok", STATUS_FAILED: "failed", STATUS_MISSING: "not run", STATUS_REFUSED: "refused"}
 SUMMARY = "summary.nc"
 #: Lock file of a sweep folder: one sweep writes a folder at a time.
 LOCK = ".sweep.lock"
@@ -700,7 +702,7 @@ def build_summary(configs, out_dir):
     dims_s = ("tracker", "case", "n") + (("cfl",) if swept_cfl else ())
     dims_t = dims_s + ("output",)
     # The last output of each case (cases differ in how many outputs they have).
-    last = np.array([int(np.flatnonzero(np.isfinite(times[ic])).max()) for ic in range(len(cases))])
+    last = np.array([last_output(times[ic]) for ic in range(len(cases))])
     l1_final = np.take_along_axis(data_t["l1_error"], last[None, :, None, None, None]
                                   * np.ones(shape_s + (1,), dtype=int), axis=-1)[..., 0]
     units = {"l1_error": "1", "l1_error_abs": "m2", "volume_error": "1"}
@@ -753,6 +755,11 @@ def build_summary(configs, out_dir):
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
+def last_output(times) -> int:
+    """The index of a case's last output in a summary's ``time`` row (NaN-padded beyond it)."""
+    return int(np.flatnonzero(np.isfinite(times)).max())
+
+
 def _status_of(status, trackers, cases, ns, cfls, swept, c):
     return status[trackers.index(c.tracker_label), cases.index(c.case), ns.index(c.n),
                   cfls.index(c.cfl) if swept else 0]
@@ -783,12 +790,10 @@ def format_summary(path) -> str:
             r = t.sel(tracker=tr, case=c)
             st = int(r.status)
             cells.append(f"{float(r.l1_error_final):18.3e}" if st == STATUS_OK
-                         else f"{_STATUS_WORDS.get(st, 'not run'):>18s}")
+                         else f"{STATUS_WORDS.get(st, 'not run'):>18s}")
         lines.append(f"{tr:14s}" + "".join(cells))
     return "\n".join(lines)
 
-
-_STATUS_WORDS = {STATUS_FAILED: "failed", STATUS_MISSING: "not run", STATUS_REFUSED: "refused"}
 
 
 def check_budgets(configs):
