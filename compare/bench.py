@@ -28,8 +28,6 @@ installed package: ``python -m benchmarks.bench_vof --n 128`` from a checkout.
 """
 from __future__ import annotations
 
-import csv
-import io as _io
 import json
 import statistics
 import sys
@@ -44,12 +42,6 @@ MODES = ("full", "active")
 INTERLEAVE_BYTES = 1.5e9
 #: Grid on which each configuration is compiled (or its numba cache loaded) before it is measured.
 WARMUP_N = 16
-
-
-def _single_thread():
-    from .sweep import _single_thread as pin
-
-    pin()
 
 
 def mode_params(cls, mode):
@@ -122,7 +114,7 @@ def bench(trackers="all", case="zalesak", ns=(64, 128), steps=50, rounds=3, cfl=
     from trackbench.flows import cell_fractions, get_case
 
     from . import metrics
-    from .sweep import _numbers, resolve_trackers
+    from .sweep import _numbers, _single_thread, resolve_trackers
 
     _single_thread()
     import numba
@@ -241,16 +233,12 @@ def format_rows(rows) -> str:
 
 
 def write_rows(rows, path):
-    from trackbench.io import write_json, write_text
+    from trackbench.io import write_csv, write_json
 
     if path.endswith(".json"):
         return write_json(rows, path)
     if path.endswith(".csv"):
-        buf = _io.StringIO()
-        w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
-        w.writeheader()
-        w.writerows(rows)
-        return write_text(buf.getvalue(), path)
+        return write_csv(rows, path, lineterminator="\n")
     raise ValueError(f"--out must end in .json or .csv, got {path!r}")
 
 

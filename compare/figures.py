@@ -34,17 +34,15 @@ without the prefix.
 """
 from __future__ import annotations
 
-import csv
-import io as _io
 import math
 import os
 import re
 
 import numpy as np
 
-from trackbench.io import write_png, write_text
+from trackbench.io import write_csv, write_png, write_text
 
-from .sweep import STATUS_WORDS, last_output
+from .sweep import STATUS_WORDS, last_output, output_times
 
 #: Paper figure -> (case, file stem).
 PAPER_FIGURES = {
@@ -118,17 +116,12 @@ def load_sweeps(from_dirs):
         parts.append(s)
     if len(parts) == 1:
         return parts[0]
-    from .run import find_case as get_case
-
     attrs = dict(parts[0].attrs)
     parts = [p.drop_vars("time") for p in parts]
     merged = parts[0]
     for other in parts[1:]:
         merged = merged.combine_first(other)
-    times = np.full((merged.sizes["case"], merged.sizes["output"]), np.nan)
-    for ic, c in enumerate(map(str, merged.case.values)):
-        tt = (0.0,) + tuple(get_case(c).times)
-        times[ic, : len(tt)] = tt
+    times = output_times([str(c) for c in merged.case.values], merged.sizes["output"])
     merged = merged.assign_coords(time=(("case", "output"), times, {"units": "s"}))
     merged["status"] = merged.status.fillna(2).astype(np.int8)
     for v in ("error", "file"):
@@ -701,13 +694,8 @@ def _fmt(v):
 def errors_tables(summary, md_path, csv_path):
     """errors.md (readable tables) and errors.csv (the long table)."""
     rows = error_rows(summary)
-    buf = _io.StringIO()
-    fields = list(rows[0]) if rows else []
-    w = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: (f"{v:.6e}" if isinstance(v, float) else v) for k, v in r.items()})
-    write_text(buf.getvalue(), csv_path)
+    write_csv([{k: (f"{v:.6e}" if isinstance(v, float) else v) for k, v in r.items()} for r in rows], csv_path,
+              fieldnames=list(rows[0]) if rows else [], lineterminator="\n")
 
     trackers = [str(t) for t in summary.tracker.values]
     ns = [int(v) for v in summary.n.values]

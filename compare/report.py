@@ -129,43 +129,32 @@ def stress_folder(runs, case):
     return os.path.join(runs, f"stress-{case}")
 
 
-def run_page_stress(runs, log=None) -> dict:
-    """The stability maps of :data:`STRESS`: one stress file per tracker, reused when it exists."""
+def run_page_stress(runs, log=None) -> None:
+    """The stability maps of :data:`STRESS`: one stress file per tracker, reused when it exists
+    (:func:`load_page_stress` reads them)."""
     from trackbench.io import read_netcdf, write_netcdf
 
     from .stress import DEFAULT_CFLS, stress_filename, stress_tracker
     from .sweep import resolve_trackers
 
-    out = {}
     for case, n, cycles, cfls in STRESS:
         folder = stress_folder(runs, case)
         os.makedirs(folder, exist_ok=True)
         want = tuple(cfls or DEFAULT_CFLS)
-        sets = []
         for tr in resolve_trackers(TRACKERS):
             path = os.path.join(folder, stress_filename(tr, case, n))
             ds = read_netcdf(path) if os.path.isfile(path) else None
             if ds is None or int(ds.attrs.get("cycles", -1)) != cycles or \
                     not np.allclose(sorted(ds.cfl.values), sorted(want)):
-                ds = stress_tracker(tr, case, n, want, cycles, log=log)
-                write_netcdf(ds, path, announce=False)
-            sets.append(ds)
-        out[case] = sets
-    return out
+                write_netcdf(stress_tracker(tr, case, n, want, cycles, log=log), path, announce=False)
 
 
 def load_page_stress(runs) -> dict:
     """The stress files of :data:`STRESS` found under ``runs`` (``{case: [datasets]}``)."""
-    from trackbench.io import read_netcdf
+    from .stress import load_stress
 
-    out = {}
-    for case, n, cycles, _ in STRESS:
-        files = sorted(glob.glob(os.path.join(glob.escape(stress_folder(runs, case)), f"stress__*__{case}__n{n}.nc")))
-        sets = [read_netcdf(f) for f in files]
-        sets = [d for d in sets if int(d.attrs.get("cycles", -1)) == cycles]
-        if sets:
-            out[case] = sets
-    return out
+    found = {case: load_stress(stress_folder(runs, case), case, n, cycles) for case, n, cycles, _ in STRESS}
+    return {case: sets for case, sets in found.items() if sets}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -397,13 +386,6 @@ FILES.update({
                         "python -m benchmarks.sph_investigate --dt-scan --out results"),
     "sph_clumping.csv": ("data", "particle clumping with and without Monaghan's artificial stress",
                          "python -m benchmarks.sph_investigate --clumping --out results"),
-    "sph_convergence_paper.csv": ("data", "the data of sph_convergence_paper.png",
-                                  "python -m benchmarks.sph_convergence --config paper --out results"),
-    "sph_convergence_remedy.csv": ("data", "the data of sph_convergence_remedy.png",
-                                   "python -m benchmarks.sph_convergence --config remedy --out results"),
-    "sph_convergence_remedy-adaptive.csv": ("data", "the data of sph_convergence_remedy-adaptive.png",
-                                            "python -m benchmarks.sph_convergence --config remedy-adaptive "
-                                            "--out results"),
     "sph_dambreak_robustness.csv": ("data", "the dam-break front error under one change at a time (paper "
                                     "ingredients)", "python -m benchmarks.sph_dambreak --out results"),
     "sph_physical.csv": ("data", "the physical droplet's base radius against time at each resolution",
@@ -477,6 +459,8 @@ SECTION_INTROS_SPH = (f"The droplet as printed and in a physical configuration; 
                       f"on [the droplet as printed](../{_NOTE_PAPER}) and [the physical droplet](../{_NOTE_PHYS}).")
 
 
+for _png in [name for name in FILES if name.startswith("sph_convergence_")]:
+    FILES[_png[:-4] + ".csv"] = ("data", f"the data of {_png}", FILES[_png][2])
 for _i, (_case, _n, _cyc, _) in enumerate(STRESS):
     FILES[f"stability_{_case}.png"] = (
         "stability", f"**Stability map, {_case}** ({_cyc} period at n = {_n})" + (

@@ -352,6 +352,14 @@ def stress_filename(tracker, case, n):
     return f"stress__{tracker}__{case}__n{n}.nc"
 
 
+def load_stress(folder, case, n, cycles):
+    """The stress files of every tracker on ``case`` at ``n`` in ``folder`` that ran ``cycles`` periods."""
+    from trackbench.io import read_netcdf
+
+    files = sorted(glob.glob(os.path.join(glob.escape(folder), stress_filename("*", case, n))))
+    return [d for d in map(read_netcdf, files) if int(d.attrs.get("cycles", -1)) == cycles]
+
+
 #: The Courant number as every stress output names it (one definition: trackbench.flows.Case.courant).
 COURANT_LABEL = "Courant number per face component, max |u_f| dt / h (dimensionless)"
 
@@ -515,7 +523,7 @@ def _write_lines(path, lines):
 
 def cmd_stress(args):
     from trackbench.cli import UsageError, _parse_params
-    from trackbench.io import read_netcdf, write_netcdf
+    from trackbench.io import write_netcdf
     from .sweep import _numbers, resolve_cases, resolve_trackers
 
     from trackbench.io import check_output_folder
@@ -567,9 +575,7 @@ def cmd_stress(args):
                             l1_factor=args.l1_factor, log=log, **resolved[tr])
         path = write_netcdf(ds, os.path.join(args.out, stress_filename(tr, case, args.n)))
         rows.append((tr, ds.attrs["cfl_limit"], ds.attrs["max_stable_cfl"], path))
-    files = sorted(glob.glob(os.path.join(args.out, f"stress__*__{case}__n{args.n}.nc")))
-    sets = [read_netcdf(f) for f in files]
-    sets = [d for d in sets if int(d.attrs.get("cycles", -1)) == args.cycles] or sets
+    sets = load_stress(args.out, case, args.n, args.cycles)  # this run's files at least
     png = stability_figure(sets, os.path.join(args.out, "stability.png"))
     stability_markdown(sets, os.path.join(args.out, "stability.md"))
     print(f"{'tracker':14s} {'declared cfl_limit':>18s} {'largest stable CFL':>19s}")

@@ -661,10 +661,7 @@ def build_summary(configs, out_dir):
     swept_cfl = any(c.cfl is not None for c in configs)
     cfls = sorted(set(c.cfl for c in configs if c.cfl is not None)) if swept_cfl else [None]
     n_out = 1 + max(len(get_case(c).times) for c in cases)
-    times = np.full((len(cases), n_out), np.nan)
-    for ic, c in enumerate(cases):
-        tt = (0.0,) + tuple(get_case(c).times)
-        times[ic, : len(tt)] = tt
+    times = output_times(cases, n_out)
 
     shape_s = (len(trackers), len(cases), len(ns), len(cfls))
     shape_t = shape_s + (n_out,)
@@ -753,6 +750,17 @@ def build_summary(configs, out_dir):
              "comment": "dims (tracker, case, n, output[, cfl]); see compare/sweep.py"}
     attrs.update(provenance())
     return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def output_times(cases, n_out) -> np.ndarray:
+    """A summary's ``time(case, output)``: t = 0 and each case's output times, NaN-padded to ``n_out``."""
+    from .run import find_case
+
+    times = np.full((len(cases), n_out), np.nan)
+    for ic, c in enumerate(cases):
+        tt = (0.0,) + tuple(find_case(c).times)
+        times[ic, : len(tt)] = tt
+    return times
 
 
 def last_output(times) -> int:

@@ -259,8 +259,9 @@ def write_text(text, path, announce=True) -> str:
     return write_atomically(path, write, announce, size=len(text.encode()))
 
 
-def write_csv(rows, path, fieldnames=None, header=None, announce=True) -> str:
-    """Write a table to ``path`` atomically as CSV (the ``csv`` module's default dialect).
+def write_csv(rows, path, fieldnames=None, header=None, announce=True, lineterminator="\r\n") -> str:
+    """Write a table to ``path`` atomically as CSV (the ``csv`` module's default dialect, or another
+    ``lineterminator``).
 
     ``rows`` are dicts (columns ``fieldnames``, default the first row's keys) or, with
     ``header`` (a list of column names), sequences.  The table is rendered in memory first, so
@@ -272,13 +273,14 @@ def write_csv(rows, path, fieldnames=None, header=None, announce=True) -> str:
     rows = list(rows)
     buf = io.StringIO()
     if header is not None:
-        w = csv.writer(buf)
+        w = csv.writer(buf, lineterminator=lineterminator)
         w.writerow(header)
         w.writerows(rows)
     else:
         if not rows and fieldnames is None:
             raise ValueError("an empty table needs fieldnames")
-        w = csv.DictWriter(buf, fieldnames=list(fieldnames if fieldnames is not None else rows[0]))
+        w = csv.DictWriter(buf, fieldnames=list(fieldnames if fieldnames is not None else rows[0]),
+                           lineterminator=lineterminator)
         w.writeheader()
         w.writerows(rows)
     return write_text(buf.getvalue(), path, announce)
