@@ -537,8 +537,7 @@ def _case_blocks(summaries, case, n, describe=True):
     blocks.append(Block("table", header=head, items=table))
     best = state_of_the_art(case, n)
     if best is not None:
-        others = [p for p in pub if p.tracker is None]
-        rest = [p for p in others if p is not best]
+        rest = [p for p in pub if p.tracker is None and p is not best]
         blocks.append(Block("p", f"State of the art: **{best.method}, {best.value:.3e}**"
                                  + (f" ({best.note})" if best.note else "") + "."
                                  + (f" {len(rest)} other published method{'s' * (len(rest) > 1)}: "
@@ -624,16 +623,12 @@ RESULTS_3D = ("vof3d_leveque.json", "vof3d_leveque_more.json", "levelset3d.json"
 COUNTERPARTS_3D = {"youngs": "Youngs (Jofre et al. 2014)", "youngs normal=myc": "LVIRA (Jofre et al. 2014)"}
 
 
-def _label_3d(row) -> str:
-    params = dict(row.get("params") or {})
-    if row["tracker"] == "youngs" and params.get("normal", "youngs") == "youngs":
-        params.pop("normal", None)
-    return row["tracker"] + "".join(f" {k}={v}" for k, v in sorted(params.items()))
-
-
 def rows_3d(out_dir) -> list:
-    """Our rows on LeVeque's deformation from :data:`RESULTS_3D` in ``out_dir`` (the first file's row wins)."""
+    """Our rows on LeVeque's deformation from :data:`RESULTS_3D` in ``out_dir`` (the first file's row wins),
+    labelled as the 2D rows are (:func:`.ranking.tracker_label`: the tracker and its non-default parameters)."""
     import json
+
+    from .ranking import tracker_label
 
     out, seen = [], set()
     for name in RESULTS_3D:
@@ -646,7 +641,7 @@ def rows_3d(out_dir) -> list:
         rows = data.get("errors") or [dict(r, volume_error=r["volume_change"]) for r in data.get("rows", [])
                                       if r.get("case") == "leveque-deformation" and r.get("narrow_band", True)]
         for r in rows:
-            key = (_label_3d(r), int(r["n"]))
+            key = (tracker_label(r["tracker"], sorted((r.get("params") or {}).items())), int(r["n"]))
             if key not in seen:
                 seen.add(key)
                 out.append(dict(r, label=key[0], file=name))
