@@ -521,7 +521,7 @@ def _case_blocks(summaries, case, n, describe=True):
     if not rows:
         return blocks + [Block("p", "Not run.")]
     show = "E_abs" if definition == "absolute" else "E"
-    # the published counterpart in one cell, "-" where there is none (most rows), no column where no row has one
+    # the published counterpart in one cell, blank where there is none (most rows), no column where no row has one
     counter = any(r.get("published_method") for r in rows)
     head = ["rank", "tracker", "E" if show == "E" else "E_abs [m2]"] + \
         ["published counterpart: value, ours / published, verdict"] * counter + \
@@ -546,8 +546,8 @@ def _case_blocks(summaries, case, n, describe=True):
 
 
 def _against(method, value, q):
-    """One table cell: the published counterpart, its value, ours / published and the verdict ("-": none)."""
-    return f"{method}: {_f(value)}, {_f(q, '.2f')}, {verdict({'ours_over_published': q})}" if method else "-"
+    """One table cell: the published counterpart, its value, ours / published and the verdict (blank: none)."""
+    return f"{method}: {_f(value)}, {_f(q, '.2f')}, {verdict({'ours_over_published': q})}" if method else ""
 
 
 def verdict_rows(summaries) -> list:
@@ -712,7 +712,7 @@ def three_d_blocks(out_dir) -> list:
         for r in sorted(here, key=lambda r: r["l1_error_abs"]):
             p, q = _counterpart_3d(r, pub)
             table.append([r["label"], _f(r["l1_error_abs"]), _f(r["volume_error"], ".1e"), _f(r["runtime_s"], ".1f"),
-                          _against(p.method, p.value, q) if p else "-",
+                          _against(p.method, p.value, q) if p else "",
                           f"{r['l1_error_abs'] / best.value:.2f}" if best else ""])
         if table:
             # the state of the art and each value's source status: the Verdict and the published table below

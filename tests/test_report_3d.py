@@ -35,7 +35,7 @@ def test_three_d_section_sets_ours_beside_the_published_values(tmp_path):
     assert rows["youngs"][4] == f"{youngs.method}: {youngs.value:.3e}, 1.50, missed by 50%"
     myc = rows["youngs normal=myc"][4]
     assert myc.startswith(lvira.method) and myc.endswith(", 0.50, met")
-    assert rows["fct"][4] == "-"
+    assert rows["fct"][4] == ""
     text = " ".join(b.text for b in blocks)
     # every published value once, in one table over the grids, with its source status
     listed = {r[0]: r for r in published_table.items}
