@@ -25,14 +25,6 @@ SCENE_DESCRIPTIONS = {
 }
 
 
-def scene_description(name, fn=None) -> str:
-    """One line describing the scene ``name``."""
-    if name in SCENE_DESCRIPTIONS:
-        return SCENE_DESCRIPTIONS[name]
-    doc = (getattr(fn, "__doc__", None) or "").strip()
-    return doc.splitlines()[0] if doc else ""
-
-
 def _positive(text):
     try:
         v = float(text)
@@ -44,9 +36,7 @@ def _positive(text):
 
 
 def _dt(text):
-    if text == "adaptive":
-        return 0.0
-    return _positive(text)
+    return 0.0 if text == "adaptive" else _positive(text)
 
 
 def _configure(p):
@@ -130,8 +120,6 @@ def cmd_droplet(args):
     from trackbench.io import check_output, write_netcdf
 
     over = overrides(args)
-    if args.refine < 1:
-        raise ValueError(f"--refine must be >= 1, got {args.refine}")
     out = os.path.join("out", f"sph_{args.scene}.nc") if args.out is None else args.out  # '' is refused below
     if args.out is None:
         os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)

@@ -9,6 +9,8 @@ labels, legends and line styles) and saved by the function without the prefix.
 """
 import numpy as np
 
+from ..io import write_png
+
 FIG7_TIMES = (0.021, 0.022, 0.024, 0.026, 0.029, 0.033)
 
 
@@ -27,12 +29,6 @@ def _figure(w, h, dpi):
     fig = Figure(figsize=(w, h), dpi=dpi, layout="constrained")
     FigureCanvasAgg(fig)
     return fig
-
-
-def _save(fig, path, dpi):
-    """Write the figure as PNG atomically (a crash mid-write keeps any earlier file)."""
-    from ..io import write_png
-    return write_png(fig, path, dpi)
 
 
 def _outline(x, y, mask, order="x"):
@@ -87,17 +83,15 @@ def draw_fig7(ds, times=FIG7_TIMES, title=None, second=None, second_label="Marro
         if second is not None:
             s2 = second["is_surface"].values[k].astype(bool)
             ax.scatter(x[s2], y[s2], s=9, facecolors="none", edgecolors="b", lw=0.4)
-        far = np.abs(x) > half
-        if far.any():  # particles past the wall's end: marked at the edge, not lost from view
-            beyond = max(beyond, int(far.sum()))
-            for side in (-1, 1):
-                m = int((np.sign(x[far]) == side).sum())
-                if m:
-                    ys = np.clip(y[far][np.sign(x[far]) == side], -1, ytop)
-                    ax.plot(np.full(m, side * half), ys, ls="none", marker=">" if side > 0 else "<", ms=4,
-                            color="m", clip_on=False)
-                    ax.text(0.5 + side * 0.49, 0.8, f"{m} beyond", transform=ax.transAxes, fontsize=6,
-                            ha="right" if side > 0 else "left", color="m")
+        far = np.abs(x) > half  # particles past the wall's end: marked at the edge, not lost from view
+        beyond = max(beyond, int(far.sum()))
+        for side in (-1, 1):
+            on = far & (np.sign(x) == side)
+            if on.any():
+                ax.plot(np.full(int(on.sum()), side * half), np.clip(y[on], -1, ytop), ls="none",
+                        marker=">" if side > 0 else "<", ms=4, color="m", clip_on=False)
+                ax.text(0.5 + side * 0.49, 0.8, f"{int(on.sum())} beyond", transform=ax.transAxes, fontsize=6,
+                        ha="right" if side > 0 else "left", color="m")
         ax.set_ylim(-1, ytop)
         ax.set_xlim(-half, half)
         ax.set_aspect("equal")
@@ -121,8 +115,8 @@ def draw_fig7(ds, times=FIG7_TIMES, title=None, second=None, second_label="Marro
 
 
 def fig7(ds, path, times=FIG7_TIMES, title=None, second=None, second_label="Marrone et al. 2010"):
-    """:func:`draw_fig7`, saved to ``path`` (PNG, 150 dpi)."""
-    return _save(draw_fig7(ds, times, title, second, second_label), path, dpi=150)
+    """:func:`draw_fig7`, saved to ``path`` (PNG, 150 dpi, written atomically)."""
+    return write_png(draw_fig7(ds, times, title, second, second_label), path)
 
 
 def draw_spread(runs, title="Base radius and height against time", mark=(0.024, 0.033), reference=None):
@@ -185,5 +179,5 @@ def _coincides(a, b, tol=0.02):
 
 
 def spread(runs, path, title="Base radius and height against time", mark=(0.024, 0.033), reference=None):
-    """:func:`draw_spread`, saved to ``path`` (PNG, 130 dpi)."""
-    return _save(draw_spread(runs, title, mark, reference), path, dpi=130)
+    """:func:`draw_spread`, saved to ``path`` (PNG, 130 dpi, written atomically)."""
+    return write_png(draw_spread(runs, title, mark, reference), path)

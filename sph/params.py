@@ -14,7 +14,7 @@ each as a :class:`trackbench.parameters.Parameter` with its type, range, descrip
 ``wall_model``, ``st_model`` choose the wall and surface-tension models, ``delta > 0`` and
 ``shift > 0`` switch delta-SPH and shifting on.
 """
-from dataclasses import MISSING, dataclass, field, fields, replace as _replace
+from dataclasses import asdict, dataclass, field, fields, replace as _replace
 import math
 
 from trackbench.parameters import Parameter
@@ -155,10 +155,6 @@ _SELECT = {"wall_model": _f("paper", "wall model: paper (Lennard-Jones and image
                                    "cohesion) or none [choice]", choices=tuple(SURFACE_TENSION))}
 
 
-def _meta(f):
-    return f.metadata
-
-
 @dataclass(frozen=True)
 class SPHParams:
     """A run's configuration: discretisation, time, output settings, and the models (module doc)."""
@@ -199,8 +195,8 @@ class SPHParams:
         return self.surface_tension.sigma if self.surface_tension else 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "_fields", {f.name: getattr(m, f.name) for m in (
-            getattr(self, slot) for slot in reversed(SLOTS)) if m is not None for f in fields(m)})
+        object.__setattr__(self, "_fields", {k: v for slot in reversed(SLOTS) if getattr(self, slot) is not None
+                                             for k, v in asdict(getattr(self, slot)).items()})
 
     def __getattr__(self, name):
         # a model's field read through the configuration (p.c0, p.wall_layers, p.delta ...)
@@ -218,27 +214,18 @@ class SPHParams:
     def parameters(cls) -> dict:
         """Every flat key as a :class:`~trackbench.parameters.Parameter` (type, default, choices,
         range, and a doc that names its model and ends with its unit)."""
-        metas = dict(_SELECT)
-        where = {}
-        for f in fields(cls):
-            if f.name not in SLOTS:
-                metas[f.name] = f
+        metas = dict(_SELECT, **{f.name: f for f in fields(cls) if f.name not in SLOTS})
         for m in _MODELS:
             for f in fields(m):
-                where.setdefault(f.name, []).append(m)
                 metas.setdefault(f.name, f)
         out = {}
         for k, f in metas.items():
-            md = _meta(f)
-            default = f.default if f.default is not MISSING else None
-            typ = type(default)
-            owners = where.get(k, [])
+            md, typ, owners = f.metadata, type(f.default), _owners(k)
             doc = md["doc"]
             if owners and owners[0] is not Fluid:
-                names = sorted({_model_label(m) for m in owners})
-                doc = f"({' / '.join(names)}) {doc}"
+                doc = f"({' / '.join(sorted({_model_label(m) for m in owners}))}) {doc}"
             lo = md["lo"] if typ in (int, float) else None
-            out[k] = Parameter(default, doc, typ, md["choices"], lo, md["hi"], md["strict"])
+            out[k] = Parameter(f.default, doc, typ, md["choices"], lo, md["hi"], md["strict"])
         return out
 
     @classmethod
@@ -267,7 +254,7 @@ class SPHParams:
         params = cls.parameters()
         keys = dict(defaults or {})
         over = dict(over or {})
-        for k, v in list(keys.items()) + list(over.items()):
+        for k in [*keys, *over]:
             if k not in params:
                 raise ValueError(f"unknown parameter {k!r}")
         keys.update(over)
@@ -285,23 +272,15 @@ class SPHParams:
         chosen = {"fluid": Fluid, "wall": wall_cls, "surface_tension": st_cls,
                   "density_diffusion": DeltaSPH if vals.get("delta", 0.0) > 0 else None,
                   "shifting": Shifting if vals.get("shift", 0.0) > 0 else None}
-        models = {}
-        used = set(_SELECT) | {"delta", "shift"}
-        for slot, m in chosen.items():
-            if m is None:
-                models[slot] = None
-                continue
-            names = {f.name for f in fields(m)}
-            models[slot] = m(**{k: vals[k] for k in names if k in vals})
-            used |= names
+        models = {slot: m and m(**{f.name: vals[f.name] for f in fields(m) if f.name in vals})
+                  for slot, m in chosen.items()}
         run = {f.name: vals[f.name] for f in fields(cls) if f.name not in SLOTS and f.name in vals}
-        used |= set(run)
+        used = {*_SELECT, "delta", "shift", *run, *(f.name for m in chosen.values() if m for f in fields(m))}
         unused = [k for k in over if k not in used]
         if unused:
             k = unused[0]
-            owners = " or the ".join(_model_label(m) for m in _MODELS if k in {f.name for f in fields(m)})
-            raise ValueError(f"{k} is a setting of the {owners} model, which this run does not use "
-                             f"({_in_use(chosen)})")
+            raise ValueError(f"{k} is a setting of the {' or the '.join(map(_model_label, _owners(k)))} model, "
+                             f"which this run does not use ({_in_use(chosen)})")
         p = cls(**run, **models)
         return p._derived()._check()
 
@@ -351,12 +330,16 @@ class SPHParams:
         out = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in SLOTS}
         out.update(wall_model=self.wall_model, st_model=self.st_model)
         for slot in SLOTS:
-            model = getattr(self, slot)
-            if model is not None:
-                out.update({f.name: getattr(model, f.name) for f in fields(model)})
+            if getattr(self, slot) is not None:
+                out.update(asdict(getattr(self, slot)))
         out.setdefault("delta", 0.0)
         out.setdefault("shift", 0.0)
         return out
+
+
+def _owners(key):
+    """The models that have the field ``key``, in the order of :data:`_MODELS`."""
+    return [m for m in _MODELS if key in {f.name for f in fields(m)}]
 
 
 def _model_label(m):

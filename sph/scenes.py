@@ -80,6 +80,14 @@ class Scene:
         return self.x.size
 
 
+def _at_rest(name, p, x, y, dx, walls, drawn_x, drawn_y, rho=None, **info):
+    """A scene of particles at rest on a lattice of spacing ``dx`` (mass rho0 dx^2), at density ``rho``
+    (default rho0)."""
+    n = x.size
+    return Scene(name, p, x, y, np.zeros(n), np.zeros(n), np.full(n, p.rho0) if rho is None else rho,
+                 np.full(n, p.rho0 * dx * dx), walls, drawn_x, drawn_y, info=info)
+
+
 def disk_lattice(radius, n_target=None, dx=None):
     """Square-lattice points (offset by dx/2) inside a circle; with n_target, dx is adjusted
     (bisection near R sqrt(pi/n)) until exactly n_target points fall inside, if possible."""
@@ -139,21 +147,18 @@ def _droplet(name, sigma, refine=1, base=None, auto_start=False, drawn=0.06, **o
 
 
 def droplet_paper(refine=1, **over):
-    over.setdefault("sigma", 7.3e-4)
-    return _droplet("droplet-paper", over.pop("sigma"), refine, **over)
+    return _droplet("droplet-paper", over.pop("sigma", 7.3e-4), refine, **over)
 
 
 def droplet_water(refine=1, **over):
-    over.setdefault("sigma", 0.0728)
-    return _droplet("droplet-water", over.pop("sigma"), refine, **over)
+    return _droplet("droplet-water", over.pop("sigma", 0.0728), refine, **over)
 
 
 def droplet_physical(refine=1, **over):
     """Water drop, physical configuration (:data:`PHYSICAL`, module docstring)."""
     base = dict(PHYSICAL, st_model="pair", st_adhesion=0.5, surface_method="marrone",
                 mu=1.0e-3, v_max=4.0, cfl=0.125, t_end=0.030, output_every=2.5e-4, wall_cohesion="balance")
-    over.setdefault("sigma", 0.0728)
-    return _droplet("droplet-physical", over.pop("sigma"), refine, base=base, auto_start=True, drawn=0.16,
+    return _droplet("droplet-physical", over.pop("sigma", 0.0728), refine, base=base, auto_start=True, drawn=0.16,
                     **over)
 
 
@@ -168,13 +173,11 @@ def _tank(name, width, height, tank, wall_height, t_end, refine, over, **info):
                                output_every=float(t_end / 50),
                                wall_d=vmax**2, wall_r0_factor=0.5, wall_spacing=dx / 2, image_velocity="mirror"),
                           over)
-    walls = [Wall(0, 0.0, 0.0, tank, +1), Wall(1, 0.0, 0.0, np.inf, +1), Wall(1, tank, 0.0, np.inf, -1)]
-    drawn = [Wall(0, 0.0, 0.0, tank, +1), Wall(1, 0.0, 0.0, wall_height, +1), Wall(1, tank, 0.0, wall_height, -1)]
+    walls, drawn = ([Wall(0, 0.0, 0.0, tank, +1), Wall(1, 0.0, 0.0, top, +1), Wall(1, tank, 0.0, top, -1)]
+                    for top in (np.inf, wall_height))
     wx, wy = wall_particles(drawn, dx / 2)
-    n = x.size
     rho = tait_density(p.rho0 * p.g * (height - y), p.rho0, tait_b(p.c0, p.rho0, p.gamma), p.gamma)
-    return Scene(name, p, x, y, np.zeros(n), np.zeros(n), rho, np.full(n, p.rho0 * dx * dx), walls, wx, wy,
-                 info=dict(info, wall_y=0.0, wall_half=tank / 2))
+    return _at_rest(name, p, x, y, dx, walls, wx, wy, rho, **info, wall_y=0.0, wall_half=tank / 2)
 
 
 def still_tank(refine=1, **over):
@@ -190,14 +193,11 @@ def dam_break(refine=1, **over):
 def laplace_drop(refine=1, **over):
     R = 5.0e-3
     x, y, dx = disk_lattice(R, dx=0.4e-3 / refine)
-    n = x.size
     p = SPHParams.compose(dict(dx=dx, sigma=0.0728, st_model="csf", surface_method="marrone",
                                surface_order="angle", spline_smoothing=0.1, g=0.0, v_max=0.1, mu=0.05,
                                dt=0.0, t_end=0.15, output_every=0.005), over)
-    r_eff = np.sqrt(n * dx * dx / np.pi)
-    return Scene("laplace-drop", p, x, y, np.zeros(n), np.zeros(n), np.full(n, p.rho0),
-                 np.full(n, p.rho0 * dx * dx), [], np.zeros(0), np.zeros(0),
-                 info=dict(kind="laplace", radius=float(r_eff)))
+    r_eff = np.sqrt(x.size * dx * dx / np.pi)
+    return _at_rest("laplace-drop", p, x, y, dx, [], np.zeros(0), np.zeros(0), kind="laplace", radius=float(r_eff))
 
 
 def sessile_drop(refine=1, **over):
@@ -213,26 +213,20 @@ def sessile_drop(refine=1, **over):
     gx = (np.arange(int(round(W / dx))) + 0.5) * dx - 0.5 * W
     gy = (np.arange(int(round(H / dx))) + 0.5) * dx
     x, y = (a.ravel() for a in np.meshgrid(gx, gy))
-    n = x.size
     base = dict(PHYSICAL, st_model="pair", st_adhesion=0.5, surface_method="marrone", sigma=0.0728,
                 mu=0.2, g=0.0, v_max=0.5, cfl=0.125, t_end=0.1, output_every=2.0e-3,
                 wall_cohesion="balance", dx=dx)
     p = SPHParams.compose(base, over)
     half = 8.0e-3
-    walls = [Wall(0, 0.0, -half, half, +1)]
-    return Scene("sessile-drop", p, x, y, np.zeros(n), np.zeros(n), np.full(n, p.rho0),
-                 np.full(n, p.rho0 * dx * dx), walls, np.zeros(0), np.zeros(0),
-                 info=dict(kind="sessile", area=W * H, wall_y=0.0, wall_half=half))
+    return _at_rest("sessile-drop", p, x, y, dx, [Wall(0, 0.0, -half, half, +1)], np.zeros(0),
+                    np.zeros(0), kind="sessile", area=W * H, wall_y=0.0, wall_half=half)
 
 
 def disk(refine=1, **over):
     R = 5.0e-3
     x, y, dx = disk_lattice(R, dx=0.4e-3 / refine)
-    n = x.size
     p = SPHParams.compose(dict(dx=dx, st_model="none", g=0.0), over)
-    return Scene("disk", p, x, y, np.zeros(n), np.zeros(n), np.full(n, p.rho0),
-                 np.full(n, p.rho0 * dx * dx), [], np.zeros(0), np.zeros(0),
-                 info=dict(kind="disk", radius=R))
+    return _at_rest("disk", p, x, y, dx, [], np.zeros(0), np.zeros(0), kind="disk", radius=R)
 
 
 SCENES = {"droplet-paper": droplet_paper, "droplet-water": droplet_water,

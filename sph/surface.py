@@ -46,8 +46,7 @@ COLUMN_JUMP = 1.5
 # ----------------------------------------------------------------------------- detection
 def column_method(x, y, rho_sum, rho0, dx, beta=KOSHIZUKA_BETA, jump=COLUMN_JUMP):
     """The paper's search: Koshizuka density filter, then x-strip columns (boolean mask)."""
-    n = x.shape[0]
-    mask = np.zeros(n, bool)
+    mask = np.zeros(x.shape[0], bool)
     cand = np.nonzero(rho_sum < beta * rho0)[0]
     if cand.size == 0:
         return mask
@@ -136,12 +135,7 @@ def _marrone(x, y, vol, nf, h, pi, pj, lam_lo, lam_hi):
     s2 = math.sqrt(2.0)
     for k in range(pi.shape[0]):
         for t in range(2):
-            if t == 0:
-                i = pi[k]
-                j = pj[k]
-            else:
-                i = pj[k]
-                j = pi[k]
+            i, j = (pi[k], pj[k]) if t == 0 else (pj[k], pi[k])
             if i >= nf or blocked[i]:
                 continue
             if lam[i] > lam_hi or lam[i] <= lam_lo:
@@ -163,10 +157,7 @@ def _marrone(x, y, vol, nf, h, pi, pj, lam_lo, lam_hi):
                 if abs(nx[i] * jtx + ny[i] * jty) + abs(-ny[i] * rx + nx[i] * ry) < h:
                     blocked[i] = True
     for i in range(nf):
-        if lam[i] <= lam_lo:
-            surf[i] = True
-        elif lam[i] <= lam_hi and not blocked[i]:
-            surf[i] = True
+        surf[i] = lam[i] <= lam_lo or (lam[i] <= lam_hi and not blocked[i])
     return surf, lam, nx, ny
 
 
