@@ -9,10 +9,7 @@ __all__ = ["run_scene", "get_scene", "SCENES"]
 
 
 def __getattr__(name):  # lazy, so that ``import sph`` stays cheap
-    if name == "run_scene":
-        from .solver import run_scene
-        return run_scene
-    if name in ("get_scene", "SCENES"):
-        from . import scenes
-        return getattr(scenes, name)
-    raise AttributeError(name)
+    if name not in __all__:
+        raise AttributeError(name)
+    from importlib import import_module
+    return getattr(import_module(".solver" if name == "run_scene" else ".scenes", __name__), name)

@@ -100,14 +100,9 @@ def disk_lattice(radius, n_target=None, dx=None):
     if n_target is None:
         return (*pts(dx), dx)
     d0 = radius * np.sqrt(np.pi / n_target)
-    best = None
-    for d in np.linspace(0.97 * d0, 1.03 * d0, 601):
-        x, y = pts(d)
-        err = abs(x.size - n_target)
-        if best is None or err < best[0] or (err == best[0] and abs(d - d0) < abs(best[1] - d0)):
-            best = (err, d)
-    x, y = pts(best[1])
-    return x, y, best[1]
+    # the spacing nearest d0 among those that put the fewest points off the target
+    best = min(np.linspace(0.97 * d0, 1.03 * d0, 601), key=lambda d: (abs(pts(d)[0].size - n_target), abs(d - d0)))
+    return (*pts(best), best)
 
 
 def _droplet(name, sigma, refine=1, base=None, auto_start=False, drawn=0.06, **over):

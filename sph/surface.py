@@ -197,21 +197,18 @@ def spline_curvature(xs, ys, closed, smoothing=0.0, dx=1.0):
     (tx, ty) the unit tangent and ds the arc length attributed to each point.
     """
     from scipy.interpolate import splprep, splev
-    n = xs.size
-    if n < 5:
-        z = np.zeros(n)
-        return z, z, z, z, 0.0
+    out = np.zeros((4, xs.size))  # k_signed, tx, ty, ds: zero where the points make no curve
+    if xs.size < 5:
+        return (*out, 0.0)
     seg = np.hypot(np.diff(xs), np.diff(ys))
     keep = np.concatenate([[True], seg > 1e-9 * dx])
     xs, ys = xs[keep], ys[keep]
-    idx_keep = np.nonzero(keep)[0]
     if closed:
         xs = np.append(xs, xs[0])
         ys = np.append(ys, ys[0])
     seg = np.hypot(np.diff(xs), np.diff(ys))
     if xs.size < 5 or np.any(seg <= 0):
-        z = np.zeros(n)
-        return z, z, z, z, 0.0
+        return (*out, 0.0)
     t = np.concatenate([[0.0], np.cumsum(seg)])
     t /= t[-1]
     s = smoothing**2 * dx * dx * xs.size if smoothing > 0 else 0.0
@@ -221,8 +218,7 @@ def spline_curvature(xs, ys, closed, smoothing=0.0, dx=1.0):
             warnings.simplefilter("ignore")
             tck, _ = splprep([xs, ys], u=t, s=s, k=3, per=1 if closed else 0, quiet=2)
     except Exception:  # degenerate point sets
-        z = np.zeros(n)
-        return z, z, z, z, 0.0
+        return (*out, 0.0)
     d1 = np.array(splev(t, tck, der=1))
     d2 = np.array(splev(t, tck, der=2))
     sp = np.hypot(d1[0], d1[1])
@@ -238,10 +234,8 @@ def spline_curvature(xs, ys, closed, smoothing=0.0, dx=1.0):
         k, tx, ty = k[:-1], tx[:-1], ty[:-1]
         dsp = dsp[:-1]
         dsp[0] += 0.5 * seg[-1]
-    out = [np.zeros(n) for _ in range(4)]
-    for o, a in zip(out, (k, tx, ty, dsp)):
-        o[idx_keep] = a
-    return out[0], out[1], out[2], out[3], length
+    out[:, keep] = k, tx, ty, dsp
+    return (*out, length)
 
 
 def surface_curvature(x, y, mask, gradc_x, gradc_y, dx, order="x", smoothing=0.0,

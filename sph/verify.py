@@ -47,8 +47,7 @@ def lowest_per_column(x, y, width, origin=0.0):
     in column order: the film's underside, for the gap and wall-contact measures."""
     col = np.floor((np.asarray(x) - origin) / width).astype(int)
     order = np.lexsort((y, col))
-    first = np.r_[True, col[order][1:] != col[order][:-1]]
-    return order[first]
+    return order[np.unique(col[order], return_index=True)[1]]
 
 
 def sessile_shape(ds, dx, frac=0.25):
@@ -118,15 +117,10 @@ def add_metrics(ds, scene):
     elif kind == "laplace":
         sl = _tail(ds)
         R = scene.info["radius"]
-        x = ds["x"].isel(time=sl).values
-        y = ds["y"].isel(time=sl).values
-        pr = ds["p"].isel(time=sl).values
-        vals = []
-        for k in range(x.shape[0]):
-            cx, cy = x[k].mean(), y[k].mean()
-            inner = np.hypot(x[k] - cx, y[k] - cy) < 0.5 * R
-            vals.append(pr[k][inner].mean())
-        ds.attrs["pressure_jump_pa"] = float(np.mean(vals))
+        x, y, pr = (ds[k].isel(time=sl).values for k in ("x", "y", "p"))
+        jump = np.mean([pr[k][np.hypot(x[k] - x[k].mean(), y[k] - y[k].mean()) < 0.5 * R].mean()
+                        for k in range(x.shape[0])])
+        ds.attrs["pressure_jump_pa"] = float(jump)
         ds.attrs["pressure_jump_exact_pa"] = float(p.sigma / R)
-        ds.attrs["pressure_jump_rel_error"] = float(abs(np.mean(vals) - p.sigma / R) / (p.sigma / R))
+        ds.attrs["pressure_jump_rel_error"] = float(abs(jump - p.sigma / R) / (p.sigma / R))
     return ds
