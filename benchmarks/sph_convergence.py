@@ -41,7 +41,6 @@ def main(argv=None):
     check_outputs(ap, folders=(a.out,))   # before the first run
     from trackbench.sph.scenes import get_scene
     from trackbench.sph.solver import run_scene
-    from trackbench.sph.figures import _plt
     name, over = CONFIGS[a.config]
     runs = {}
     for r in a.levels:
@@ -66,7 +65,9 @@ def main(argv=None):
     write_csv(table, os.path.join(a.out, f"sph_convergence_{a.config}.csv"),
               header=["time_s"] + [f"base_radius_m_refine{r}" for r in a.levels]
               + [f"height_m_refine{r}" for r in a.levels])
-    plt = _plt()
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6.5, 3.8))
     for r, ds in runs.items():
         ax.plot(ds.time.values * 1e3, ds["base_radius"].values * 1e3,

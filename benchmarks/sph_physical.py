@@ -292,8 +292,9 @@ def early_impact(out, runs_dir, variants=EARLY_VARIANTS, force=False):
                variants={label: dict(overrides=over, levels=list(levels)) for label, over, levels in variants},
                runs=rows)
     write_json(res, os.path.join(out, "sph_physical_early.json"))
-    from trackbench.sph.figures import _plt
-    plt = _plt()
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     for key, (t, c) in curves.items():
         ok = (t > tc) & (c > 0)
@@ -453,8 +454,9 @@ def main(argv=None):
                    + [f"{Rb[r][k]:.6g}" for r in a.levels] + cols(extb, bandb, k)
                    + [f"{rp[k]:.6g}"])
     write_text(buf.getvalue(), os.path.join(a.out, f"sph_physical{tag}.csv"))
-    from trackbench.sph.figures import _plt
-    plt = _plt()
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.0), sharey=True)
     for ax, RR, e, b, what, ss in ((axes[0], R, ext, band, "base radius (3 dx band)", s3),
                                    (axes[1], Rb, extb, bandb, "extent within 1.13 mm of the wall", sb)):

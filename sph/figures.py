@@ -14,14 +14,6 @@ from ..io import write_png
 FIG7_TIMES = (0.021, 0.022, 0.024, 0.026, 0.029, 0.033)
 
 
-def _plt():
-    """pyplot on the Agg backend, for the benchmark scripts that draw their own figures."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
-
 def _figure(w, h, dpi):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure

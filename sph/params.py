@@ -190,10 +190,6 @@ class SPHParams:
     def st_model(self):
         return self.surface_tension.name if self.surface_tension else "none"
 
-    @property
-    def sigma(self):
-        return self.surface_tension.sigma if self.surface_tension else 0.0
-
     def __post_init__(self):
         object.__setattr__(self, "_fields", {k: v for slot in reversed(SLOTS) if getattr(self, slot) is not None
                                              for k, v in asdict(getattr(self, slot)).items()})
@@ -205,7 +201,7 @@ class SPHParams:
         try:
             return self._fields[name]
         except KeyError:
-            if name in ("delta", "shift"):
+            if name in ("delta", "shift", "sigma"):  # the models that are off
                 return 0.0
             raise AttributeError(f"{name!r} is not a setting of this run's models") from None
 
@@ -260,11 +256,8 @@ class SPHParams:
         keys.update(over)
         vals = {}
         for k, v in keys.items():
-            par = params[k]
-            if par.kind is float and isinstance(v, int) and not isinstance(v, bool):
-                v = float(v)
             try:
-                vals[k] = par.coerce(k, v)
+                vals[k] = params[k].coerce(k, v)
             except ValueError as exc:
                 raise ValueError(str(exc).replace("parameter ", "", 1)) from None
         wall_cls = WALLS[vals.get("wall_model", "paper")]
