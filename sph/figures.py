@@ -163,11 +163,8 @@ def _coincides(a, b, tol=0.02):
     """True when two runs' base radius and height agree within ``tol`` of the reference's range."""
     if a.time.size != b.time.size or not np.allclose(a.time.values, b.time.values):
         return False
-    for v in ("base_radius", "height"):
-        x, y = a[v].values, b[v].values
-        if np.nanmax(np.abs(x - y)) > tol * max(np.nanmax(np.abs(y)), 1e-12):
-            return False
-    return True
+    return not any(np.nanmax(np.abs(a[v].values - b[v].values)) > tol * max(np.nanmax(np.abs(b[v].values)), 1e-12)
+                   for v in ("base_radius", "height"))
 
 
 def spread(runs, path, title="Base radius and height against time", mark=(0.024, 0.033), reference=None):

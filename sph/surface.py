@@ -61,8 +61,7 @@ def column_method(x, y, rho_sum, rho0, dx, beta=KOSHIZUKA_BETA, jump=COLUMN_JUMP
     jmp = same & (np.diff(ys) > jump * dx)
     mask[cand[o[1:][jmp]]] = True
     mask[cand[o[:-1][jmp]]] = True
-    last = np.ones(o.size, bool)
-    last[:-1] = ~same                      # last element of each strip = its top particle
+    last = np.append(~same, True)          # last element of each strip = its top particle
     has_jump = np.zeros(s.max() + 1, bool)
     has_jump[s[1:][jmp]] = True
     top = last & ~has_jump[s]
