@@ -104,36 +104,24 @@ def potential_images(wa_axis, wa_pos, wa_lo, wa_hi, wa_side, x, y, reach, margin
     nw = wa_axis.shape[0]
     n = x.shape[0]
     q = np.zeros((nw, n), np.bool_)
-    count = 0
+    src, wa, wb = [], [], []
     for k in range(nw):
         for i in range(n):
             q[k, i] = _qualifies(wa_axis[k], wa_pos[k], wa_lo[k], wa_hi[k], wa_side[k], x[i], y[i], reach, margin)
-            count += q[k, i]
-    pairs = []
+            if q[k, i]:
+                src.append(i)
+                wa.append(k)
+                wb.append(-1)
     for a in range(nw):
         for b in range(a + 1, nw):
             if wa_axis[a] != wa_axis[b]:
-                pairs.append((a, b) if wa_axis[a] == 0 else (b, a))
+                hw, vw = (a, b) if wa_axis[a] == 0 else (b, a)
                 for i in range(n):
-                    count += q[a, i] and q[b, i]
-    src = np.empty(count, np.int64)
-    wa = np.empty(count, np.int64)
-    wb = np.full(count, -1, np.int64)
-    m = 0
-    for k in range(nw):
-        for i in range(n):
-            if q[k, i]:
-                src[m] = i
-                wa[m] = k
-                m += 1
-    for hw, vw in pairs:
-        for i in range(n):
-            if q[hw, i] and q[vw, i]:
-                src[m] = i
-                wa[m] = hw
-                wb[m] = vw
-                m += 1
-    return src, wa, wb
+                    if q[hw, i] and q[vw, i]:
+                        src.append(i)
+                        wa.append(hw)
+                        wb.append(vw)
+    return np.array(src, np.int64), np.array(wa, np.int64), np.array(wb, np.int64)
 
 
 @njit(cache=True)
