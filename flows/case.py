@@ -60,8 +60,207 @@ class Segment:
         return (self.t1 - self.t0) / self.steps
 
 
+class CaseRules:
+    """What a 2D and a 3D case share: validation, the run's peak rates, its time steps and stops.
+
+    A subclass is a dataclass with ``name``, ``flow``, ``shape``, ``times``, ``domain``, ``n`` and
+    ``cfl``, and says which flow, shape and grid classes it takes (``_FLOW``, ``_SHAPE``, ``_GRID``).
+    The Courant number is per face component: the largest over the faces of ``|u_f| dt / h`` along
+    each axis, ``h`` the cell size along it.
+    """
+
+    def _check_common(self):
+        """Check the flow, the body, the times, ``n``, ``dt`` and ``cfl``; store them normalised."""
+        kind = type(self).__name__
+        if not isinstance(self.flow, self._FLOW):
+            raise TypeError(f"{kind}.flow must be a {self._FLOW.__name__}")
+        if not isinstance(self.shape, self._SHAPE):
+            raise TypeError(f"{kind}.shape must be a {self._SHAPE.__name__}")
+        times = tuple(sorted(_positive_finite("output time", t) for t in self.times))
+        if not times:
+            raise ValueError(f"a {kind} needs at least one output time")
+        object.__setattr__(self, "times", times)
+        object.__setattr__(self, "n", check_resolution(self.n))
+        if getattr(self, "dt", None) is not None:     # a 3D case has no default dt: its steps come from cfl
+            object.__setattr__(self, "dt", _positive_finite("dt", self.dt))
+        if self.cfl is not None:
+            object.__setattr__(self, "cfl", _positive_finite("cfl", self.cfl))
+
+    @property
+    def t_end(self) -> float:
+        return self.times[-1]
+
+    def grid(self, n: int | None = None):
+        """The grid of ``n`` cells per edge (default: the case's) on the case's domain."""
+        k = check_resolution(n if n is not None else self.n)
+        return self._GRID(*[k] * self._GRID.dims, self.domain)
+
+    def exact_shape(self, t: float):
+        """The exact body at ``t``, or None where no exact solution is known."""
+        motion = self.flow.exact_motion(t)
+        return None if motion is None else self.shape.moved(motion)
+
+    def sample_times(self, samples=SPEED_SAMPLES) -> list:
+        """Times at which the flow is sampled for its peak speed over the run.
+
+        ``samples`` uniform times over ``[0, t_end]``, the output times, and
+        each breakpoint and the last float before it (a field may jump there).
+        """
+        t_end = self.t_end
+        stops = [b for b in self.flow.breakpoints(t_end) if 0.0 < b < t_end]
+        ts = set(np.linspace(0.0, t_end, samples).tolist()) | set(self.times) | set(stops)
+        ts |= {float(np.nextafter(b, 0.0)) for b in stops}
+        return sorted(ts)
+
+    def peak_rates(self, n=None, samples=SPEED_SAMPLES) -> tuple:
+        """``(face, vector)``: the run's largest Courant number per unit time step.
+
+        ``face`` is the largest ``|u_f| / h`` over the grid's face sets (``u_f``
+        the face-normal velocity a grid tracker fluxes with,
+        :meth:`VelocityField.face_velocities`, ``h`` the cell size along it) and
+        ``vector`` the largest ``|u| / min(dx, dy[, dz])`` over cell corners and
+        centres, both over :meth:`sample_times`. A separable field is sampled
+        once and scaled by the largest ``|a(t)|``; a piecewise-steady one once
+        per piece.
+        """
+        grid = self.grid(n)
+        key = (id(self.flow), grid.nx, self.times, self.domain, samples)
+        cache = self.__dict__.setdefault("_rates", {})
+        hit = cache.get(key)
+        if hit is not None and hit[0] is self.flow:  # the flow itself, not a later one at the same id
+            return hit[1]
+        h = min(grid.spacing)
+
+        def rates(field, t):
+            faces = [np.asarray(f, dtype=float) for f in field.face_velocities(grid, t)]
+            self._check_finite(grid, t, faces)
+            face = max(float(np.abs(f).max(initial=0.0)) / d for f, d in zip(faces, grid.spacing))
+            speed = float(field.max_speed(grid, t))
+            if not math.isfinite(speed):
+                raise ValueError(f"case {self.name!r}: the flow's velocity is not finite at t = {t:g} "
+                                 "(its max_speed over the cell corners and centres is not finite)")
+            return face, speed / h
+
+        flow = self.flow
+        times = self.sample_times(samples)
+        sep = flow.separable()
+        if sep is not None:
+            steady, amplitude = sep
+            amax = max(abs(float(amplitude(t))) for t in times)
+            face, vector = rates(steady, 0.0)
+            out = (face * amax, vector * amax)
+        else:
+            face = vector = 0.0
+            seen = set()
+            for t in times:
+                k = flow.field_key(t)
+                if k in seen:
+                    continue
+                seen.add(k)
+                f, v = rates(flow, t)
+                face, vector = max(face, f), max(vector, v)
+            out = (face, vector)
+        if not all(math.isfinite(r) for r in out):
+            raise ValueError(f"case {self.name!r}: the flow's velocity is not finite")
+        cache[key] = (flow, out)
+        return out
+
+    def _check_finite(self, grid, t, faces):
+        """A ValueError naming where the face velocities (one array per axis, ``grid``'s face layouts) are not
+        finite."""
+        bad = [~np.isfinite(f) for f in faces]
+        count = int(sum(b.sum() for b in bad))
+        if not count:
+            return
+        axis = next(a for a, b in enumerate(bad) if b.any())
+        index = np.unravel_index(int(np.argmax(bad[axis])), faces[axis].shape)[::-1]    # (i, j[, k])
+        point = [(grid._faces if a == axis else grid._centres)(a)[i] for a, i in enumerate(index)]
+        names = "xyz"[:grid.dims]
+        raise ValueError(f"case {self.name!r}: the flow's velocity is not finite at t = {t:g} on {count} of "
+                         f"{sum(f.size for f in faces)} grid faces (n = {grid.nx}), e.g. {'uvw'[axis]} at "
+                         f"({', '.join(names)}) = ({', '.join(f'{c:.4g}' for c in point)})")
+
+    def cells_across(self, n) -> float:
+        """Cells across the body at ``n``: the smallest side of its bounding box over the cell size."""
+        d = self.domain
+        return check_resolution(n) * min((hi - lo) / (d[2 * a + 1] - d[2 * a])
+                                         for a, (lo, hi) in enumerate(self._body_extent()))
+
+    def check_resolves(self, n) -> None:
+        """Refuse a grid too coarse for the body: fewer than :data:`MIN_CELLS_ACROSS` cells across it.
+
+        Across is along the smallest side of the body's bounding box. On a coarser grid the initial
+        fractions of a tracker are one or two mixed cells (a level set may have no node inside the
+        body at all), so an error measured there describes the grid, not the method.
+        """
+        n = check_resolution(n)
+        across = self.cells_across(n)
+        if across < MIN_CELLS_ACROSS:
+            need = math.ceil(MIN_CELLS_ACROSS / (across / n) - 1e-9)
+            raise ValueError(f"n = {n} cannot resolve the shape of case {self.name!r}: the body is {across:.2g} "
+                             f"cells across; use n >= {need} (at least {MIN_CELLS_ACROSS:g} cells across)")
+
+    def max_speed(self, grid) -> float:
+        """Largest speed ``|u|`` over the run (cell corners and centres, :meth:`sample_times`)."""
+        return self.peak_rates(grid.nx)[1] * min(grid.spacing)
+
+    def resolve_dt(self, n=None, dt=None, cfl=None, samples=SPEED_SAMPLES) -> float:
+        """The nominal time step: explicit ``dt``, else explicit ``cfl``, else the case default.
+
+        ``cfl`` is the per-face-component Courant number ``max |u_f| dt / h``
+        over the whole run (:meth:`peak_rates`), as split VOF codes count it
+        (Rudman 1997's step counts; Basilisk's ``timestep()``).
+        """
+        grid = self.grid(n)
+        if dt is not None and cfl is not None:
+            raise ValueError("give dt or cfl, not both")
+        if dt is not None:
+            return _positive_finite("dt", dt)
+        if cfl is None and getattr(self, "dt", None) is not None:
+            return self.dt * grid.dx / self.grid().dx
+        c = _positive_finite("cfl", cfl if cfl is not None else self.cfl)
+        rate = self.peak_rates(grid.nx, samples)[0]
+        if not rate > 0:
+            raise ValueError(f"case {self.name!r} has no motion over [0, {self.t_end:g}]; give dt explicitly")
+        return c / rate
+
+    def schedule(self, n=None, dt=None, cfl=None, samples=SPEED_SAMPLES) -> list:
+        """Time segments that land exactly on every output time and flow breakpoint.
+
+        Each interval between consecutive stops gets ``ceil(interval / dt)`` equal
+        steps, so no step is longer than the nominal ``dt``.
+        """
+        dt = self.resolve_dt(n, dt, cfl, samples)
+        total = self.t_end / dt
+        if not total <= MAX_PLANNED_STEPS:
+            raise ValueError(f"case {self.name!r}: a time step of {dt:.3g} s needs {total:.3g} steps to reach "
+                             f"t = {self.t_end:g}, more than a run can take ({MAX_PLANNED_STEPS:.3g}); use a larger "
+                             "--dt or --cfl")
+        stops = [0.0, *self.stops()]
+        segs = []
+        for t0, t1 in zip(stops[:-1], stops[1:]):
+            steps = max(1, math.ceil((t1 - t0) / dt * (1 - 1e-12)))
+            segs.append(Segment(t0, t1, steps))
+        return segs
+
+    def courant(self, n=None, dt=None, cfl=None, samples=SPEED_SAMPLES) -> float:
+        """The run's Courant number per face component, ``max |u_f| dt / h`` (each axis its own h)."""
+        dtmax = max(seg.dt for seg in self.schedule(n, dt, cfl, samples))
+        return self.peak_rates(n, samples)[0] * dtmax
+
+    def stops(self) -> list:
+        """The times no step crosses: the breakpoints of the field and the output times, in order."""
+        return sorted(set([*self.times, *self.flow.breakpoints(self.t_end)]))
+
+    def courant_vector(self, n=None, dt=None, cfl=None, samples=SPEED_SAMPLES) -> float:
+        """The run's Courant number by the speed, ``max |u| dt / min(dx, dy[, dz])`` (up to sqrt 2 x
+        :meth:`courant` in 2D, sqrt 3 x in 3D)."""
+        dtmax = max(seg.dt for seg in self.schedule(n, dt, cfl, samples))
+        return self.peak_rates(n, samples)[1] * dtmax
+
+
 @dataclass
-class Case:
+class Case(CaseRules):
     """A prescribed-velocity advection test.
 
     Parameters
@@ -102,19 +301,10 @@ class Case:
     description: str = ""
     time_step: str | None = None
 
+    _FLOW, _SHAPE, _GRID = VelocityField, Shape, Grid
+
     def __post_init__(self):
-        if not isinstance(self.flow, VelocityField):
-            raise TypeError("Case.flow must be a VelocityField")
-        if not isinstance(self.shape, Shape):
-            raise TypeError("Case.shape must be a Shape")
-        self.times = tuple(sorted(_positive_finite("output time", t) for t in self.times))
-        if not self.times:
-            raise ValueError("a Case needs at least one output time")
-        self.n = check_resolution(self.n)
-        if self.dt is not None:
-            self.dt = _positive_finite("dt", self.dt)
-        if self.cfl is not None:
-            self.cfl = _positive_finite("cfl", self.cfl)
+        self._check_common()
         if self.dt is None and self.cfl is None:
             self.cfl = 0.25
         if self.time_step is None:
@@ -122,171 +312,6 @@ class Case:
         if self.time_step not in TIME_STEPS:
             raise ValueError(f"time_step must be one of {', '.join(TIME_STEPS)}, got {self.time_step!r}")
 
-    @property
-    def t_end(self) -> float:
-        return self.times[-1]
-
-    def grid(self, n: int | None = None) -> Grid:
-        return Grid.square(check_resolution(n if n is not None else self.n), self.domain)
-
-    def exact_shape(self, t: float):
-        """The exact body at ``t``, or None where no exact solution is known."""
-        motion = self.flow.exact_motion(t)
-        return None if motion is None else self.shape.moved(motion)
-
-    def sample_times(self, samples=SPEED_SAMPLES) -> list:
-        """Times at which the flow is sampled for its peak speed over the run.
-
-        ``samples`` uniform times over ``[0, t_end]``, the output times, and
-        each breakpoint and the last float before it (a field may jump there).
-        """
-        t_end = self.t_end
-        stops = [b for b in self.flow.breakpoints(t_end) if 0.0 < b < t_end]
-        ts = set(np.linspace(0.0, t_end, samples).tolist()) | set(self.times) | set(stops)
-        ts |= {float(np.nextafter(b, 0.0)) for b in stops}
-        return sorted(ts)
-
-    def peak_rates(self, n=None, samples=SPEED_SAMPLES) -> tuple:
-        """``(face, vector)``: the run's largest Courant number per unit time step.
-
-        ``face`` is the largest ``max(|u_f| / dx, |v_f| / dy)`` over the grid's
-        faces (``u_f`` the face-normal velocity a grid tracker fluxes with,
-        :meth:`VelocityField.face_velocities`) and ``vector`` the largest
-        ``|u| / min(dx, dy)`` over cell corners and centres, both over
-        :meth:`sample_times`. A separable field is sampled once and scaled by
-        the largest ``|a(t)|``; a piecewise-steady one once per piece.
-        """
-        grid = self.grid(n)
-        key = (id(self.flow), grid.nx, self.times, self.domain, samples)
-        cache = self.__dict__.setdefault("_rates", {})
-        hit = cache.get(key)
-        if hit is not None and hit[0] is self.flow:  # the flow itself, not a later one at the same id
-            return hit[1]
-        h = min(grid.dx, grid.dy)
-
-        def rates(field, t):
-            u, v = field.face_velocities(grid, t)
-            self._check_finite(grid, t, u, v)
-            face = max(float(np.abs(u).max(initial=0.0)) / grid.dx, float(np.abs(v).max(initial=0.0)) / grid.dy)
-            speed = float(field.max_speed(grid, t))
-            if not math.isfinite(speed):
-                raise ValueError(f"case {self.name!r}: the flow's velocity is not finite at t = {t:g} "
-                                 "(its max_speed over the cell corners and centres is not finite)")
-            return face, speed / h
-
-        flow = self.flow
-        times = self.sample_times(samples)
-        sep = flow.separable()
-        if sep is not None:
-            steady, amplitude = sep
-            amax = max(abs(float(amplitude(t))) for t in times)
-            face, vector = rates(steady, 0.0)
-            out = (face * amax, vector * amax)
-        else:
-            face = vector = 0.0
-            seen = set()
-            for t in times:
-                k = flow.field_key(t)
-                if k in seen:
-                    continue
-                seen.add(k)
-                f, v = rates(flow, t)
-                face, vector = max(face, f), max(vector, v)
-            out = (face, vector)
-        if not all(math.isfinite(r) for r in out):
-            raise ValueError(f"case {self.name!r}: the flow's velocity is not finite")
-        cache[key] = (flow, out)
-        return out
-
-    def _check_finite(self, grid, t, u, v):
-        """A ValueError naming where the face velocities ``u`` (ny, nx+1) and ``v`` (ny+1, nx) are not finite."""
-        u, v = np.asarray(u, dtype=float), np.asarray(v, dtype=float)
-        bad_u, bad_v = ~np.isfinite(u), ~np.isfinite(v)
-        count = int(bad_u.sum() + bad_v.sum())
-        if not count:
-            return
-        if bad_u.any():
-            j, i = np.unravel_index(int(np.argmax(bad_u)), u.shape)
-            x, y, comp = grid.x_faces[i], grid.y[j], "u"
-        else:
-            j, i = np.unravel_index(int(np.argmax(bad_v)), v.shape)
-            x, y, comp = grid.x[i], grid.y_faces[j], "v"
-        raise ValueError(f"case {self.name!r}: the flow's velocity is not finite at t = {t:g} on {count} of "
-                         f"{u.size + v.size} grid faces (n = {grid.nx}), e.g. {comp} at (x, y) = ({x:.4g}, {y:.4g})")
-
-    def cells_across(self, n) -> float:
-        """Cells across the body at ``n``: the smaller side of its bounding box over the cell size."""
+    def _body_extent(self):
         x0, y0, x1, y1 = self.shape.polygon().bounds
-        lx, ly = self.domain[1] - self.domain[0], self.domain[3] - self.domain[2]
-        return check_resolution(n) * min((x1 - x0) / lx, (y1 - y0) / ly)
-
-    def check_resolves(self, n) -> None:
-        """Refuse a grid too coarse for the body: fewer than :data:`MIN_CELLS_ACROSS` cells across it.
-
-        Across is along the smaller side of the body's bounding box. On a coarser grid the initial
-        fractions of a tracker are one or two mixed cells (a level set may have no node inside the
-        body at all), so an error measured there describes the grid, not the method.
-        """
-        n = check_resolution(n)
-        across = self.cells_across(n)
-        if across < MIN_CELLS_ACROSS:
-            need = math.ceil(MIN_CELLS_ACROSS / (across / n) - 1e-9)
-            raise ValueError(f"n = {n} cannot resolve the shape of case {self.name!r}: the body is {across:.2g} "
-                             f"cells across; use n >= {need} (at least {MIN_CELLS_ACROSS:g} cells across)")
-
-    def max_speed(self, grid) -> float:
-        """Largest speed ``|u|`` over the run (cell corners and centres, :meth:`sample_times`)."""
-        return self.peak_rates(grid.nx)[1] * min(grid.dx, grid.dy)
-
-    def resolve_dt(self, n=None, dt=None, cfl=None, samples=SPEED_SAMPLES) -> float:
-        """The nominal time step: explicit ``dt``, else explicit ``cfl``, else the case default.
-
-        ``cfl`` is the per-face-component Courant number ``max |u_f| dt / h``
-        over the whole run (:meth:`peak_rates`), as split VOF codes count it
-        (Rudman 1997's step counts; Basilisk's ``timestep()``).
-        """
-        grid = self.grid(n)
-        if dt is not None and cfl is not None:
-            raise ValueError("give dt or cfl, not both")
-        if dt is not None:
-            return _positive_finite("dt", dt)
-        if cfl is None and self.dt is not None:
-            return self.dt * grid.dx / self.grid().dx
-        c = _positive_finite("cfl", cfl if cfl is not None else self.cfl)
-        rate = self.peak_rates(grid.nx, samples)[0]
-        if not rate > 0:
-            raise ValueError(f"case {self.name!r} has no motion over [0, {self.t_end:g}]; give dt explicitly")
-        return c / rate
-
-    def schedule(self, n=None, dt=None, cfl=None, samples=SPEED_SAMPLES) -> list:
-        """Time segments that land exactly on every output time and flow breakpoint.
-
-        Each interval between consecutive stops gets ``ceil(interval / dt)`` equal
-        steps, so no step is longer than the nominal ``dt``.
-        """
-        dt = self.resolve_dt(n, dt, cfl, samples)
-        total = self.t_end / dt
-        if not total <= MAX_PLANNED_STEPS:
-            raise ValueError(f"case {self.name!r}: a time step of {dt:.3g} s needs {total:.3g} steps to reach "
-                             f"t = {self.t_end:g}, more than a run can take ({MAX_PLANNED_STEPS:.3g}); use a larger "
-                             "--dt or --cfl")
-        stops = [0.0, *self.stops()]
-        segs = []
-        for t0, t1 in zip(stops[:-1], stops[1:]):
-            steps = max(1, math.ceil((t1 - t0) / dt * (1 - 1e-12)))
-            segs.append(Segment(t0, t1, steps))
-        return segs
-
-    def courant(self, n=None, dt=None, cfl=None, samples=SPEED_SAMPLES) -> float:
-        """The run's Courant number per face component, ``max |u_f| dt / h`` (each axis its own h)."""
-        dtmax = max(seg.dt for seg in self.schedule(n, dt, cfl, samples))
-        return self.peak_rates(n, samples)[0] * dtmax
-
-    def stops(self) -> list:
-        """The times no step crosses: the breakpoints of the field and the output times, in order."""
-        return sorted(set([*self.times, *self.flow.breakpoints(self.t_end)]))
-
-    def courant_vector(self, n=None, dt=None, cfl=None, samples=SPEED_SAMPLES) -> float:
-        """The run's Courant number by the speed, ``max |u| dt / min(dx, dy)`` (up to sqrt 2 x :meth:`courant`)."""
-        dtmax = max(seg.dt for seg in self.schedule(n, dt, cfl, samples))
-        return self.peak_rates(n, samples)[1] * dtmax
+        return (x0, x1), (y0, y1)

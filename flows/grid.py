@@ -1,4 +1,4 @@
-"""A uniform Cartesian grid of square-ish cells on a rectangle."""
+"""A uniform Cartesian grid of square-ish cells on a rectangle (and, in :mod:`.grid3d`, on a box)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -7,8 +7,98 @@ from functools import cached_property
 import numpy as np
 
 
+class UniformGrid:
+    """What the 2D and 3D grids share: cell counts ``nx, ny[, nz]`` on ``domain = (x0, x1, y0, y1[, z0, z1])``.
+
+    Arrays are indexed with the last axis first (``[j, i]``, ``[k, j, i]``; C order).
+    """
+
+    #: Number of space dimensions.
+    dims = 2
+
+    @property
+    def _counts(self) -> tuple:
+        """Cells per axis, ``(nx, ny[, nz])``."""
+        return tuple(getattr(self, k) for k in ("nx", "ny", "nz")[:self.dims])
+
+    def __post_init__(self):
+        names = "xyz"[:self.dims]
+        for k in ("nx", "ny", "nz")[:self.dims]:
+            v = getattr(self, k)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v <= 0:
+                raise ValueError(f"grid {k} must be a positive integer, got {v!r}")
+            object.__setattr__(self, k, int(v))
+        if len(self.domain) != 2 * self.dims:
+            raise ValueError(f"a {self.dims}D grid domain is ({', '.join(f'{c}0, {c}1' for c in names)}), "
+                             f"got {self.domain!r}")
+        d = tuple(float(v) for v in self.domain)
+        if not (np.isfinite(d).all() and all(d[2 * a + 1] > d[2 * a] for a in range(self.dims))):
+            order = [f"{c}1 > {c}0" for c in names]
+            raise ValueError(f"grid domain must be finite with {', '.join(order[:-1])} and {order[-1]}, "
+                             f"got {self.domain!r}")
+        object.__setattr__(self, "domain", d)
+
+    @property
+    def dx(self) -> float:
+        return (self.domain[1] - self.domain[0]) / self.nx
+
+    @property
+    def dy(self) -> float:
+        return (self.domain[3] - self.domain[2]) / self.ny
+
+    @property
+    def shape(self) -> tuple:
+        """The arrays' shape, ``(ny, nx)`` (``(nz, ny, nx)`` in 3D)."""
+        return self._counts[::-1]
+
+    @property
+    def spacing(self) -> tuple:
+        """``(dx, dy[, dz])``."""
+        return tuple(getattr(self, f"d{c}") for c in "xyz"[:self.dims])
+
+    def _centres(self, axis: int) -> np.ndarray:
+        """Cell-centre coordinates along ``axis`` (0: x, 1: y, 2: z), the grid's spacing apart."""
+        return self.domain[2 * axis] + (np.arange(self._counts[axis]) + 0.5) * self.spacing[axis]
+
+    def _faces(self, axis: int) -> np.ndarray:
+        """Cell-face coordinates along ``axis``, one more than cells of them."""
+        return self.domain[2 * axis] + np.arange(self._counts[axis] + 1) * self.spacing[axis]
+
+    @cached_property
+    def x(self) -> np.ndarray:
+        """Cell-centre x coordinates, shape (nx,)."""
+        return self._centres(0)
+
+    @cached_property
+    def y(self) -> np.ndarray:
+        """Cell-centre y coordinates, shape (ny,)."""
+        return self._centres(1)
+
+    @cached_property
+    def x_faces(self) -> np.ndarray:
+        """Cell-face x coordinates, shape (nx + 1,)."""
+        return self._faces(0)
+
+    @cached_property
+    def y_faces(self) -> np.ndarray:
+        """Cell-face y coordinates, shape (ny + 1,)."""
+        return self._faces(1)
+
+    def _mesh(self, coords) -> tuple:
+        """``(X, Y[, Z])`` of the product of ``coords`` (one array per axis), each of the grid's layout."""
+        return tuple(np.meshgrid(*coords[::-1], indexing="ij")[::-1])
+
+    def centres(self) -> tuple:
+        """Cell centres ``(X, Y[, Z])``, each of shape :attr:`shape`."""
+        return self._mesh([self._centres(a) for a in range(self.dims)])
+
+    def corners(self) -> tuple:
+        """Cell corners ``(X, Y[, Z])``, each of shape ``(ny + 1, nx + 1)`` (``(nz + 1, ny + 1, nx + 1)``)."""
+        return self._mesh([self._faces(a) for a in range(self.dims)])
+
+
 @dataclass(frozen=True)
-class Grid:
+class Grid(UniformGrid):
     """Uniform cell-centred grid on ``domain = (x0, x1, y0, y1)``.
 
     Arrays on the grid are indexed ``[j, i]`` (``y`` first, then ``x``), so that
@@ -26,70 +116,11 @@ class Grid:
     ny: int
     domain: tuple = (0.0, 1.0, 0.0, 1.0)
 
-    def __post_init__(self):
-        for k in ("nx", "ny"):
-            v = getattr(self, k)
-            if not isinstance(v, (int, np.integer)) or v <= 0:
-                raise ValueError(f"grid {k} must be a positive integer, got {v!r}")
-        x0, x1, y0, y1 = (float(d) for d in self.domain)
-        if not (np.isfinite([x0, x1, y0, y1]).all() and x1 > x0 and y1 > y0):
-            raise ValueError(f"grid domain must be finite with x1 > x0 and y1 > y0, got {self.domain!r}")
-        object.__setattr__(self, "domain", (x0, x1, y0, y1))
-
     @classmethod
     def square(cls, n: int, domain=(0.0, 1.0, 0.0, 1.0)) -> "Grid":
         """An ``n`` by ``n`` grid."""
         return cls(n, n, domain)
 
     @property
-    def dx(self) -> float:
-        return (self.domain[1] - self.domain[0]) / self.nx
-
-    @property
-    def dy(self) -> float:
-        return (self.domain[3] - self.domain[2]) / self.ny
-
-    @property
-    def shape(self) -> tuple:
-        """The arrays' shape, ``(ny, nx)``."""
-        return (self.ny, self.nx)
-
-    #: Number of space dimensions (:class:`~flows.grid3d.Grid3D` has three).
-    dims = 2
-
-    @property
-    def spacing(self) -> tuple:
-        """``(dx, dy)``."""
-        return (self.dx, self.dy)
-
-    @property
     def cell_area(self) -> float:
         return self.dx * self.dy
-
-    @cached_property
-    def x(self) -> np.ndarray:
-        """Cell-centre x coordinates, shape (nx,)."""
-        return self.domain[0] + (np.arange(self.nx) + 0.5) * self.dx
-
-    @cached_property
-    def y(self) -> np.ndarray:
-        """Cell-centre y coordinates, shape (ny,)."""
-        return self.domain[2] + (np.arange(self.ny) + 0.5) * self.dy
-
-    @cached_property
-    def x_faces(self) -> np.ndarray:
-        """Cell-edge x coordinates, shape (nx + 1,)."""
-        return self.domain[0] + np.arange(self.nx + 1) * self.dx
-
-    @cached_property
-    def y_faces(self) -> np.ndarray:
-        """Cell-edge y coordinates, shape (ny + 1,)."""
-        return self.domain[2] + np.arange(self.ny + 1) * self.dy
-
-    def centres(self) -> tuple:
-        """Meshgrid of cell centres ``(X, Y)``, each of shape (ny, nx)."""
-        return np.meshgrid(self.x, self.y)
-
-    def corners(self) -> tuple:
-        """Meshgrid of cell corners ``(X, Y)``, each of shape (ny + 1, nx + 1)."""
-        return np.meshgrid(self.x_faces, self.y_faces)
