@@ -19,6 +19,9 @@ class RigidMotion:
     """The map ``x -> R(angle) (x - centre) + centre + offset``.
 
     Used to carry an exact shape along a flow whose solution is a rigid motion.
+    The turn is in the x-y plane; with a third offset component
+    (:class:`~flows.velocity3d.RigidMotion3D`) the map takes and returns a z too,
+    shifted by it.
     """
 
     angle: float = 0.0
@@ -27,19 +30,20 @@ class RigidMotion:
 
     @property
     def is_identity(self) -> bool:
-        return self.angle == 0.0 and self.offset == (0.0, 0.0)
+        return self.angle == 0.0 and tuple(self.offset) == (0.0,) * len(self.offset)
 
-    def apply(self, x, y):
+    def apply(self, x, y, *z):
         c, s = math.cos(self.angle), math.sin(self.angle)
         xr, yr = np.asarray(x) - self.centre[0], np.asarray(y) - self.centre[1]
         return (c * xr - s * yr + self.centre[0] + self.offset[0],
-                s * xr + c * yr + self.centre[1] + self.offset[1])
+                s * xr + c * yr + self.centre[1] + self.offset[1], *(np.asarray(w) + self.offset[2] for w in z))
 
-    def invert(self, x, y):
+    def invert(self, x, y, *z):
         c, s = math.cos(self.angle), math.sin(self.angle)
         xr = np.asarray(x) - self.centre[0] - self.offset[0]
         yr = np.asarray(y) - self.centre[1] - self.offset[1]
-        return (c * xr + s * yr + self.centre[0], -s * xr + c * yr + self.centre[1])
+        return (c * xr + s * yr + self.centre[0], -s * xr + c * yr + self.centre[1],
+                *(np.asarray(w) - self.offset[2] for w in z))
 
 
 #: Interior times, as fractions of the run, at which declarations are checked (irrational, so no
@@ -125,6 +129,8 @@ class VelocityField(ABC):
     :func:`trackbench.compare.run_case` calls it before every run.
     """
 
+    #: The identity motion of the field's space (:meth:`exact_motion` where the body is back).
+    _IDENTITY = RigidMotion()
     #: False only for a field that is the same at every time. The default, True, is the safe one.
     time_dependent: bool = True
     #: Short description shown in ``trackbench list``.
@@ -167,7 +173,7 @@ class VelocityField(ABC):
     def check_declarations(self, domain=(0.0, 1.0, 0.0, 1.0), t_end=1.0, points=9, rtol=1e-9):
         """Refuse a field whose declared time dependence is false; return the number of times compared.
 
-        Samples the velocity on a ``points`` x ``points`` lattice in ``domain`` at
+        Samples the velocity on a ``points`` x ``points`` lattice in ``domain`` (``points^3`` in 3D) at
         times spread over ``[0, t_end]`` (the ends, breakpoints excluded, and
         interior times at irrational fractions so that no period is hit by
         accident). Two times with the same :meth:`field_key` must give the same
@@ -179,13 +185,12 @@ class VelocityField(ABC):
         ValueError
             Naming the two times and the largest difference.
         """
-        x0, x1, y0, y1 = domain
-        X, Y = np.meshgrid(np.linspace(x0, x1, points), np.linspace(y0, y1, points))
+        axes = [np.linspace(domain[2 * a], domain[2 * a + 1], points) for a in range(len(domain) // 2)]
+        lattice = np.meshgrid(*axes[::-1], indexing="ij")[::-1]      # (X, Y[, Z])
 
         def sample(field, t):
-            u, v = field.velocity(X, Y, t)
-            return np.stack([np.broadcast_to(np.asarray(u, dtype=float), X.shape),
-                             np.broadcast_to(np.asarray(v, dtype=float), X.shape)])
+            return np.stack([np.broadcast_to(np.asarray(c, dtype=float), lattice[0].shape)
+                             for c in field.velocity(*lattice, t)])
 
         return check_time_declarations(self, sample, t_end, rtol)
 
@@ -199,10 +204,10 @@ class VelocityField(ABC):
     def max_speed(self, grid, t=0.0) -> float:
         """Largest speed sampled at the grid's cell corners and centres."""
         speeds = []
-        for X, Y in (grid.corners(), grid.centres()):
-            u, v = self.velocity(X, Y, t)
-            speeds.append(np.max(np.hypot(np.broadcast_to(u, X.shape), np.broadcast_to(v, X.shape))))
-        return float(max(speeds))
+        for points in (grid.corners(), grid.centres()):
+            c = [np.broadcast_to(np.asarray(v, dtype=float), points[0].shape) for v in self.velocity(*points, t)]
+            speeds.append(float((np.hypot(*c) if len(c) == 2 else np.sqrt(sum(v * v for v in c))).max()))
+        return max(speeds)
 
     def sampler(self, grid):
         """The :class:`~trackbench.flows.sampler.Sampler` that grid trackers read this field through on
@@ -372,8 +377,7 @@ class SeparableField(VelocityField):
 
     def face_velocities(self, grid, t=0.0):
         a = self.amplitude(t)
-        u, v = self._steady.face_velocities(grid)
-        return a * u, a * v
+        return tuple(a * f for f in self._steady.face_velocities(grid))
 
     def max_speed(self, grid, t=0.0) -> float:
         return abs(self.amplitude(t)) * self._steady.max_speed(grid)
@@ -383,7 +387,46 @@ class SeparableField(VelocityField):
         return f"{type(self).__name__}({fields or repr(self._steady)})"
 
 
-class ReversingShear(SeparableField):
+class _Reversing:
+    """The amplitude ``s(t) = 1`` before ``reverse_at`` and ``-1`` after, of a separable field: piecewise
+    steady (its :meth:`field_key` is ``s``), with one breakpoint."""
+
+    def __init__(self, reverse_at, steady):
+        if not (np.isfinite(reverse_at) and reverse_at > 0):
+            raise ValueError(f"reverse_at must be positive and finite, got {reverse_at!r}")
+        self.reverse_at = float(reverse_at)
+        super().__init__(steady)
+
+    def amplitude(self, t):
+        return 1.0 if t < self.reverse_at else -1.0
+
+    def field_key(self, t):
+        return self.amplitude(t)
+
+    def breakpoints(self, t_end):
+        return [self.reverse_at] if 0.0 < self.reverse_at < t_end else []
+
+
+class _Periodic:
+    """The amplitude ``cos(pi t / T)`` of a separable field: its integral vanishes at ``t = T``, where the body
+    is back (and at t = 0)."""
+
+    def __init__(self, period, steady):
+        if not (np.isfinite(period) and period > 0):
+            raise ValueError(f"period must be positive and finite, got {period!r}")
+        self.period = float(period)
+        super().__init__(steady)
+
+    def amplitude(self, t):
+        return math.cos(math.pi * t / self.period)
+
+    def exact_motion(self, t):
+        if abs(t) < 1e-12 or abs(t - self.period) < 1e-9 * max(1.0, t):
+            return self._IDENTITY
+        return None
+
+
+class ReversingShear(_Reversing, SeparableField):
     """Reversing single-vortex shear (Rudman 1997; Li et al. 2011, section 2.3).
 
     ``u = s(t) sin(pi x) cos(pi y)``, ``v = -s(t) cos(pi x) sin(pi y)``, with
@@ -395,19 +438,7 @@ class ReversingShear(SeparableField):
     description = "single vortex, reversed at t = reverse_at"
 
     def __init__(self, reverse_at: float = 1.0):
-        if not (np.isfinite(reverse_at) and reverse_at > 0):
-            raise ValueError(f"reverse_at must be positive and finite, got {reverse_at!r}")
-        self.reverse_at = float(reverse_at)
-        super().__init__(SineVortex())
-
-    def amplitude(self, t):
-        return 1.0 if t < self.reverse_at else -1.0
-
-    def field_key(self, t):
-        return self.amplitude(t)
-
-    def breakpoints(self, t_end):
-        return [self.reverse_at] if 0.0 < self.reverse_at < t_end else []
+        super().__init__(reverse_at, SineVortex())
 
     def exact_motion(self, t):
         # The flow undoes itself only at t = 0 and t = 2 reverse_at.
@@ -416,7 +447,7 @@ class ReversingShear(SeparableField):
         return None
 
 
-class SingleVortex(SeparableField):
+class SingleVortex(_Periodic, SeparableField):
     """Rider & Kothe's single vortex (J. Comput. Phys. 141:112, 1998, sec. 4.2, eq. 20):
     ``psi = sin^2(pi x) sin^2(pi y) cos(pi t / T) / pi`` on the unit square.
 
@@ -428,15 +459,4 @@ class SingleVortex(SeparableField):
     description = "Rider-Kothe single vortex, psi ~ cos(pi t / T), back at t = T"
 
     def __init__(self, period: float = 8.0):
-        if not (np.isfinite(period) and period > 0):
-            raise ValueError(f"period must be positive and finite, got {period!r}")
-        self.period = float(period)
-        super().__init__(DeformingVortex())
-
-    def amplitude(self, t):
-        return math.cos(math.pi * t / self.period)
-
-    def exact_motion(self, t):
-        if abs(t) < 1e-12 or abs(t - self.period) < 1e-9 * max(1.0, t):
-            return RigidMotion()
-        return None
+        super().__init__(period, DeformingVortex())

@@ -20,38 +20,20 @@ import math
 import numpy as np
 
 from . import fluxes3d
-from .velocity import SeparableField, VelocityField, check_time_declarations
+from .velocity import RigidMotion, SeparableField, VelocityField, _Periodic, _Reversing
 
 
 @dataclass(frozen=True)
-class RigidMotion3D:
+class RigidMotion3D(RigidMotion):
     """The map ``p -> R_z(angle) (p - centre) + centre + offset``.
 
     ``R_z`` turns about the axis parallel to z through ``centre = (xc, yc)``;
     the offset then shifts. Carries an exact body along a flow whose solution
-    is a rigid motion (translation, rotation about z).
+    is a rigid motion (translation, rotation about z). :class:`~flows.velocity.RigidMotion`
+    with a third offset component: ``apply`` and ``invert`` take and return ``x, y, z``.
     """
 
-    angle: float = 0.0
-    centre: tuple = (0.0, 0.0)
     offset: tuple = (0.0, 0.0, 0.0)
-
-    @property
-    def is_identity(self) -> bool:
-        return self.angle == 0.0 and tuple(self.offset) == (0.0, 0.0, 0.0)
-
-    def apply(self, x, y, z):
-        c, s = math.cos(self.angle), math.sin(self.angle)
-        xr, yr = np.asarray(x) - self.centre[0], np.asarray(y) - self.centre[1]
-        return (c * xr - s * yr + self.centre[0] + self.offset[0],
-                s * xr + c * yr + self.centre[1] + self.offset[1],
-                np.asarray(z) + self.offset[2])
-
-    def invert(self, x, y, z):
-        c, s = math.cos(self.angle), math.sin(self.angle)
-        xr = np.asarray(x) - self.centre[0] - self.offset[0]
-        yr = np.asarray(y) - self.centre[1] - self.offset[1]
-        return (c * xr + s * yr + self.centre[0], -s * xr + c * yr + self.centre[1], np.asarray(z) - self.offset[2])
 
 
 def _arrays(x, y, z):
@@ -72,6 +54,7 @@ class VelocityField3D(VelocityField):
 
     #: Number of space dimensions.
     dims = 3
+    _IDENTITY = RigidMotion3D()
 
     @abstractmethod
     def velocity(self, x, y, z, t=0.0):
@@ -94,26 +77,11 @@ class VelocityField3D(VelocityField):
         return False
 
     def check_declarations(self, domain=(0.0, 1.0, 0.0, 1.0, 0.0, 1.0), t_end=1.0, points=7, rtol=1e-9):
-        """Refuse a field whose declared time dependence is false (:func:`check_time_declarations`).
+        """Refuse a field whose declared time dependence is false (:meth:`VelocityField.check_declarations`).
 
         Samples the velocity on a ``points^3`` lattice in ``domain``.
         """
-        x0, x1, y0, y1, z0, z1 = domain
-        Z, Y, X = np.meshgrid(np.linspace(z0, z1, points), np.linspace(y0, y1, points), np.linspace(x0, x1, points),
-                              indexing="ij")
-
-        def sample(field, t):
-            return np.stack([np.broadcast_to(np.asarray(c, dtype=float), X.shape) for c in field.velocity(X, Y, Z, t)])
-
-        return check_time_declarations(self, sample, t_end, rtol)
-
-    def max_speed(self, grid, t=0.0) -> float:
-        """Largest speed sampled at the grid's cell corners and centres."""
-        speeds = []
-        for X, Y, Z in (grid.corners(), grid.centres()):
-            u, v, w = (np.broadcast_to(np.asarray(c, dtype=float), X.shape) for c in self.velocity(X, Y, Z, t))
-            speeds.append(float(np.sqrt(u * u + v * v + w * w).max()))
-        return max(speeds)
+        return super().check_declarations(domain, t_end, points, rtol)
 
     def face_velocities(self, grid, t=0.0):
         """Face-averaged normal velocities ``(u_face, v_face, w_face)`` on a :class:`~flows.grid3d.Grid3D`.
@@ -160,17 +128,6 @@ class SeparableField3D(SeparableField, VelocityField3D):
     def has_vector_potential(self) -> bool:
         return self._steady.has_vector_potential
 
-    def stream_function(self, x, y, t=0.0):
-        return None
-
-    @property
-    def has_stream_function(self) -> bool:
-        return False
-
-    def face_velocities(self, grid, t=0.0):
-        a = self.amplitude(t)
-        return tuple(a * f for f in self._steady.face_velocities(grid))
-
 
 class Translation3D(VelocityField3D):
     """Constant translation ``(u, v, w)``; ``A = (u x r) / 2``."""
@@ -193,7 +150,7 @@ class Translation3D(VelocityField3D):
         return RigidMotion3D(0.0, (0.0, 0.0), (self.u * t, self.v * t, self.w * t))
 
 
-class ReversingTranslation3D(SeparableField3D):
+class ReversingTranslation3D(_Reversing, SeparableField3D):
     """Translation ``s(t) (u, v, w)`` with ``s = 1`` before ``reverse_at`` and ``-1`` after: there and back.
 
     Piecewise steady (its :meth:`field_key` is ``s``) and separable
@@ -203,19 +160,7 @@ class ReversingTranslation3D(SeparableField3D):
     description = "translation (u, v, w), reversed at t = reverse_at"
 
     def __init__(self, u: float = 1.0, v: float = 1.0, w: float = 1.0, reverse_at: float = 0.25):
-        if not (np.isfinite(reverse_at) and reverse_at > 0):
-            raise ValueError(f"reverse_at must be positive and finite, got {reverse_at!r}")
-        self.reverse_at = float(reverse_at)
-        super().__init__(Translation3D(u, v, w))
-
-    def amplitude(self, t):
-        return 1.0 if t < self.reverse_at else -1.0
-
-    def field_key(self, t):
-        return self.amplitude(t)
-
-    def breakpoints(self, t_end):
-        return [self.reverse_at] if 0.0 < self.reverse_at < t_end else []
+        super().__init__(reverse_at, Translation3D(u, v, w))
 
     def exact_motion(self, t):
         st = self._steady
@@ -283,7 +228,7 @@ class Deformation3D(VelocityField3D):
         return np.zeros(x.shape), -psi2, psi1
 
 
-class LeVequeDeformation(SeparableField3D):
+class LeVequeDeformation(_Periodic, SeparableField3D):
     """LeVeque's 3D deformation, ``u = g(t) u_s(x)`` with ``g = cos(pi t / T)`` (LeVeque 1996; Enright et al. 2002).
 
     A sphere is drawn out into a sheet, most deformed at ``t = T / 2``, and comes
@@ -294,15 +239,4 @@ class LeVequeDeformation(SeparableField3D):
     description = "LeVeque 3D deformation, u ~ cos(pi t / T), back at t = T"
 
     def __init__(self, period: float = 3.0):
-        if not (np.isfinite(period) and period > 0):
-            raise ValueError(f"period must be positive and finite, got {period!r}")
-        self.period = float(period)
-        super().__init__(Deformation3D())
-
-    def amplitude(self, t):
-        return math.cos(math.pi * t / self.period)
-
-    def exact_motion(self, t):
-        if abs(t) < 1e-12 or abs(t - self.period) < 1e-9 * max(1.0, t):
-            return RigidMotion3D()
-        return None
+        super().__init__(period, Deformation3D())
