@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from .grid import Grid
-from .shapes import Shape
+from .shapes import Shape, _length as _positive_finite
 from .velocity import VelocityField
 
 #: Uniform times over a run at which a time-dependent flow is sampled for its peak speed.
@@ -23,16 +23,6 @@ MIN_CELLS_ACROSS = 1.5
 TIME_STEPS = ("fixed", "adaptive")
 #: Most time steps a run can be planned with: beyond 2^53 a step count is no longer exact in a float.
 MAX_PLANNED_STEPS = 2.0 ** 53
-
-
-def _positive_finite(name, value):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
-    return v
 
 
 def check_resolution(n):

@@ -44,10 +44,8 @@ def _cell_fractions(polygon, grid) -> np.ndarray:
         return out
     x0, y0, x1, y1 = polygon.bounds
     xf, yf = grid.x_faces, grid.y_faces
-    i0 = max(0, np.searchsorted(xf, x0, side="right") - 1)
-    i1 = min(grid.nx, np.searchsorted(xf, x1, side="left"))
-    j0 = max(0, np.searchsorted(yf, y0, side="right") - 1)
-    j1 = min(grid.ny, np.searchsorted(yf, y1, side="left"))
+    i0, i1 = index_range(xf, x0, x1)
+    j0, j1 = index_range(yf, y0, y1)
     if i1 <= i0 or j1 <= j0:
         return out
     # Cells the boundary can cross: those holding a point of the boundary sampled every quarter
@@ -91,6 +89,13 @@ def _cell_fractions(polygon, grid) -> np.ndarray:
             sub[rows[touched], cols[touched]] = np.clip(area / grid.cell_area, 0.0, 1.0)
     out[j0:j1, i0:i1] = sub
     return out
+
+
+def index_range(faces, lo, hi):
+    """``(i0, i1)``: the cells ``i0 <= i < i1`` of a face array that overlap [lo, hi] (``i1 <= i0``: none)."""
+    i0 = max(0, int(np.searchsorted(faces, lo, side="right")) - 1)
+    i1 = min(len(faces) - 1, int(np.searchsorted(faces, hi, side="left")))
+    return i0, max(i0, i1)
 
 
 def _row_pieces(geom, x0, x1, yf, lo, hi, out, clip=shapely.clip_by_rect):

@@ -30,6 +30,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .fractions import index_range
 from .shapes3d import Sphere, SlottedSphere
 
 #: Gauss-Legendre points per smooth piece of the z integral.
@@ -223,13 +224,6 @@ def cut_cell_volumes(shape, grid, k, j, i, points: int = GAUSS_POINTS) -> np.nda
     return _cut_cell_volumes(k, j, i, grid.x_faces, grid.y_faces, grid.z_faces, *_body(shape), nodes, weights)
 
 
-def _index_range(faces, lo, hi):
-    """Cells of a face array that overlap [lo, hi]."""
-    i0 = max(0, int(np.searchsorted(faces, lo, side="right")) - 1)
-    i1 = min(len(faces) - 1, int(np.searchsorted(faces, hi, side="left")))
-    return i0, max(i0, i1)
-
-
 def cell_fractions_3d(shape, grid, points: int = GAUSS_POINTS) -> np.ndarray:
     """Exact fraction of each cell of ``grid`` inside ``shape`` (a Sphere or a SlottedSphere).
 
@@ -249,9 +243,9 @@ def cell_fractions_3d(shape, grid, points: int = GAUSS_POINTS) -> np.ndarray:
     _body(shape)  # refuses a body with no exact fractions before any work
     out = np.zeros(grid.shape)
     x0, x1, y0, y1, z0, z1 = shape.bounds
-    i0, i1 = _index_range(grid.x_faces, x0, x1)
-    j0, j1 = _index_range(grid.y_faces, y0, y1)
-    k0, k1 = _index_range(grid.z_faces, z0, z1)
+    i0, i1 = index_range(grid.x_faces, x0, x1)
+    j0, j1 = index_range(grid.y_faces, y0, y1)
+    k0, k1 = index_range(grid.z_faces, z0, z1)
     if i1 <= i0 or j1 <= j0 or k1 <= k0:
         return out
     Z, Y, X = np.meshgrid(grid.z[k0:k1], grid.y[j0:j1], grid.x[i0:i1], indexing="ij")

@@ -7,6 +7,15 @@ from functools import cached_property
 import numpy as np
 
 
+def _axis_property(axis: int, faces: bool) -> cached_property:
+    """The cached coordinates of the cell centres (or faces) along ``axis``, as a grid property."""
+    prop = cached_property(lambda self: (self._faces if faces else self._centres)(axis))
+    c = "xyz"[axis]
+    prop.__doc__ = (f"Cell-face {c} coordinates, shape (n{c} + 1,)." if faces
+                    else f"Cell-centre {c} coordinates, shape (n{c},).")
+    return prop
+
+
 class UniformGrid:
     """What the 2D and 3D grids share: cell counts ``nx, ny[, nz]`` on ``domain = (x0, x1, y0, y1[, z0, z1])``.
 
@@ -64,25 +73,8 @@ class UniformGrid:
         """Cell-face coordinates along ``axis``, one more than cells of them."""
         return self.domain[2 * axis] + np.arange(self._counts[axis] + 1) * self.spacing[axis]
 
-    @cached_property
-    def x(self) -> np.ndarray:
-        """Cell-centre x coordinates, shape (nx,)."""
-        return self._centres(0)
-
-    @cached_property
-    def y(self) -> np.ndarray:
-        """Cell-centre y coordinates, shape (ny,)."""
-        return self._centres(1)
-
-    @cached_property
-    def x_faces(self) -> np.ndarray:
-        """Cell-face x coordinates, shape (nx + 1,)."""
-        return self._faces(0)
-
-    @cached_property
-    def y_faces(self) -> np.ndarray:
-        """Cell-face y coordinates, shape (ny + 1,)."""
-        return self._faces(1)
+    x, y = (_axis_property(a, False) for a in range(2))
+    x_faces, y_faces = (_axis_property(a, True) for a in range(2))
 
     def _mesh(self, coords) -> tuple:
         """``(X, Y[, Z])`` of the product of ``coords`` (one array per axis), each of the grid's layout."""

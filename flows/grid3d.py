@@ -2,11 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
-
-import numpy as np
-
-from .grid import UniformGrid
+from .grid import UniformGrid, _axis_property
 
 
 @dataclass(frozen=True)
@@ -46,12 +42,4 @@ class Grid3D(UniformGrid):
     def cell_volume(self) -> float:
         return self.dx * self.dy * self.dz
 
-    @cached_property
-    def z(self) -> np.ndarray:
-        """Cell-centre z coordinates, shape (nz,)."""
-        return self._centres(2)
-
-    @cached_property
-    def z_faces(self) -> np.ndarray:
-        """Cell-face z coordinates, shape (nz + 1,)."""
-        return self._faces(2)
+    z, z_faces = _axis_property(2, False), _axis_property(2, True)

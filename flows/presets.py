@@ -76,9 +76,14 @@ def case_names() -> list:
 
 def get_case(name: str) -> Case:
     """Look a preset up by name, with a "did you mean" hint."""
+    return lookup(PRESETS, name, "case")
+
+
+def lookup(table: dict, name: str, what: str):
+    """``table[name]``, or a KeyError naming the ``what``, the closest names and every name in ``table``."""
     try:
-        return PRESETS[name]
+        return table[name]
     except KeyError:
-        close = difflib.get_close_matches(name, PRESETS, n=3)
+        close = difflib.get_close_matches(name, table, n=3)
         hint = f"; did you mean {', '.join(close)}?" if close else ""
-        raise KeyError(f"unknown case {name!r}{hint} (known: {', '.join(case_names())})") from None
+        raise KeyError(f"unknown {what} {name!r}{hint} (known: {', '.join(sorted(table))})") from None

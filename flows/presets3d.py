@@ -23,10 +23,10 @@ once 3D trackers exist.
 """
 from __future__ import annotations
 
-import difflib
 import math
 
 from .case3d import Case3D
+from .presets import lookup
 from .shapes3d import SlottedSphere, Sphere
 from .velocity3d import LeVequeDeformation, ReversingTranslation3D, Rotation3D
 
@@ -77,9 +77,4 @@ def case_names_3d() -> list:
 
 def get_case_3d(name: str) -> Case3D:
     """Look a 3D preset up by name, with a "did you mean" hint."""
-    try:
-        return PRESETS_3D[name]
-    except KeyError:
-        close = difflib.get_close_matches(name, PRESETS_3D, n=3)
-        hint = f"; did you mean {', '.join(close)}?" if close else ""
-        raise KeyError(f"unknown 3D case {name!r}{hint} (known: {', '.join(case_names_3d())})") from None
+    return lookup(PRESETS_3D, name, "3D case")

@@ -48,7 +48,20 @@ class Shape3D(ABC):
         return cell_fractions_3d(self, grid)
 
 
-class Sphere(Shape3D):
+class _Ball(Shape3D):
+    """A body within the ball of ``radius`` about ``centre``: its length scale and bounding box."""
+
+    @property
+    def length_scale(self):
+        return self.radius
+
+    @property
+    def bounds(self):
+        (cx, cy, cz), r = self.centre, self.radius
+        return (cx - r, cx + r, cy - r, cy + r, cz - r, cz + r)
+
+
+class Sphere(_Ball):
     """Ball of radius ``radius`` about ``centre`` (LeVeque 1996: r = 0.15 at (0.35, 0.35, 0.35))."""
 
     def __init__(self, centre=(0.35, 0.35, 0.35), radius=0.15):
@@ -63,15 +76,6 @@ class Sphere(Shape3D):
     def volume(self):
         return 4.0 / 3.0 * math.pi * self.radius ** 3
 
-    @property
-    def length_scale(self):
-        return self.radius
-
-    @property
-    def bounds(self):
-        (cx, cy, cz), r = self.centre, self.radius
-        return (cx - r, cx + r, cy - r, cy + r, cz - r, cz + r)
-
     def signed_distance(self, x, y, z):
         cx, cy, cz = self.centre
         return np.sqrt((np.asarray(x) - cx) ** 2 + (np.asarray(y) - cy) ** 2 + (np.asarray(z) - cz) ** 2) - self.radius
@@ -85,7 +89,7 @@ class Sphere(Shape3D):
         return f"Sphere(centre={self.centre}, radius={self.radius})"
 
 
-class SlottedSphere(Shape3D):
+class SlottedSphere(_Ball):
     """Zalesak's disk in 3D: a ball minus a slot that runs through it along z.
 
     In the body's frame, with ``q = p - centre``, ``x' = q . e1``, ``y' = q . e2``
@@ -166,15 +170,6 @@ class SlottedSphere(Shape3D):
     def volume(self):
         return 4.0 / 3.0 * math.pi * self.radius ** 3 - self.slot_volume
 
-    @property
-    def length_scale(self):
-        return self.radius
-
-    @property
-    def bounds(self):
-        (cx, cy, cz), r = self.centre, self.radius
-        return (cx - r, cx + r, cy - r, cy + r, cz - r, cz + r)
-
     def signed_distance(self, x, y, z):
         """Exact signed distance: the nearest of the boundary's four pieces.
 
@@ -195,7 +190,8 @@ class SlottedSphere(Shape3D):
         wall = _segment_disc_distance(yl, zl, self._rim, h)
         d_plus = np.hypot(xl - a, wall)
         d_minus = np.hypot(xl + a, wall)
-        d_top = np.hypot(yl - h, _strip_disc_distance(xl, zl, math.sqrt(r * r - h * h), a))
+        # the top: a disc cut to the strip |x'| <= a, symmetric in x', so the segment x' <= a seen from |x'|
+        d_top = np.hypot(yl - h, _segment_disc_distance(np.abs(xl), zl, math.sqrt(r * r - h * h), a))
         d = np.minimum(np.minimum(d_sphere, d_top), np.minimum(d_plus, d_minus))
         inside = (rho < r) & ~((np.abs(xl) < a) & (yl < h))
         return np.where(inside, -d, d)
@@ -257,16 +253,4 @@ def _segment_disc_distance(u, v, radius, cut):
     d_arc = np.where(foot_on_arc, np.abs(s - radius), ends)
     d_chord = np.hypot(u - cut, v - np.clip(v, -half, half))
     inside = (s <= radius) & (u <= cut)
-    return np.where(inside, 0.0, np.minimum(d_arc, d_chord))
-
-
-def _strip_disc_distance(u, v, radius, half_width):
-    """Distance in a plane from ``(u, v)`` to ``{u^2 + v^2 <= radius^2, |u| <= half_width}`` (half_width < radius)."""
-    s = np.hypot(u, v)
-    half = math.sqrt(radius * radius - half_width * half_width)
-    foot_on_arc = radius * np.abs(u) <= half_width * np.where(s > 0, s, 1.0)
-    ends = np.hypot(np.abs(u) - half_width, np.abs(v) - half)
-    d_arc = np.where(foot_on_arc, np.abs(s - radius), ends)
-    d_chord = np.hypot(np.abs(u) - half_width, v - np.clip(v, -half, half))
-    inside = (s <= radius) & (np.abs(u) <= half_width)
     return np.where(inside, 0.0, np.minimum(d_arc, d_chord))
