@@ -111,19 +111,19 @@ for _n, _values in ((32, (4.78e-2, 3.61e-2, 3.72e-2, 3.77e-2, 6.70e-2)),
     ])
 
 
+def _select(rows, **wanted) -> list:
+    """The rows whose every named field equals its wanted value (None: any), in table order."""
+    return [r for r in rows if all(v is None or getattr(r, k) == v for k, v in wanted.items())]
+
+
 def published(case: str | None = None, n: int | None = None, tracker: str | None = None) -> list:
     """The rows for ``case`` (and ``n``, and ``tracker``), in table order."""
-    return [r for r in PUBLISHED if (case is None or r.case == case) and (n is None or r.n == n)
-            and (tracker is None or r.tracker == tracker)]
+    return _select(PUBLISHED, case=case, n=n, tracker=tracker)
 
 
 def published_cases() -> list:
     """Cases with published values, in table order."""
-    out = []
-    for r in PUBLISHED:
-        if r.case not in out:
-            out.append(r.case)
-    return out
+    return list(dict.fromkeys(r.case for r in PUBLISHED))
 
 
 # ----------------------------------------------------------------------------------------------- 3D
@@ -173,5 +173,4 @@ for _n, _iso, _rdf in ((32, 8.636e-3, 7.743e-3), (64, 3.418e-3, 3.079e-3), (128,
 def published_3d(case: str | None = None, n: int | None = None, tracker: str | None = None,
                  verified: bool | None = None) -> list:
     """The 3D rows for ``case`` (and ``n``, ``tracker``, and ``verified``), in table order."""
-    return [r for r in PUBLISHED_3D if (case is None or r.case == case) and (n is None or r.n == n)
-            and (tracker is None or r.tracker == tracker) and (verified is None or r.verified == verified)]
+    return _select(PUBLISHED_3D, case=case, n=n, tracker=tracker, verified=verified)

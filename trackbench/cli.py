@@ -163,11 +163,10 @@ def cmd_list(args):
                                 "parameters": {k: {"default": p.default, "doc": p.doc}
                                                for k, p in cls.all_parameters().items()}}
                          for name, cls in trackers.items()},
-        "case_info": {name: {"description": c.description, "n": c.n, "times": list(c.times),
-                             "flow": repr(c.flow), "shape": repr(c.shape)} for name, c in sorted(PRESETS.items())},
-        "case_3d_info": {name: {"description": c.description, "n": c.n, "times": list(c.times),
-                                "grids": list(c.grids), "flow": repr(c.flow), "shape": repr(c.shape)}
-                         for name, c in sorted(PRESETS_3D.items())},
+        **{key: {name: {"description": c.description, "n": c.n, "times": list(c.times),
+                        **({"grids": list(c.grids)} if hasattr(c, "grids") else {}),
+                        "flow": repr(c.flow), "shape": repr(c.shape)} for name, c in sorted(table.items())}
+           for key, table in (("case_info", PRESETS), ("case_3d_info", PRESETS_3D))},
         "scene_info": {name: {"description": _scene_description(name, fn)} for name, fn in sorted(scenes.items())},
     }
     if args.json:
@@ -177,12 +176,12 @@ def cmd_list(args):
     for name, cls in trackers.items():
         dims = "/".join(f"{d}D" for d in getattr(cls, "dims", (2,)))
         print(f"  {name:14s} {cls.family:9s} {dims:6s} {plain(cls.description)}")
-    print("cases (trackbench run --case):")
-    for name, c in sorted(PRESETS.items()):
-        print(f"  {name:18s} n={c.n:<4d} t={','.join(f'{t:g}' for t in c.times):8s} {c.description}")
-    print("3D cases (trackbench run --case, with a tracker whose dimensions include 3D):")
-    for name, c in sorted(PRESETS_3D.items()):
-        print(f"  {name:22s} n={c.n:<4d} t={','.join(f'{t:g}' for t in c.times):8s} {c.description}")
+    for title, table, width in (("cases (trackbench run --case):", PRESETS, 18),
+                                ("3D cases (trackbench run --case, with a tracker whose dimensions include 3D):",
+                                 PRESETS_3D, 22)):
+        print(title)
+        for name, c in sorted(table.items()):
+            print(f"  {name:{width}s} n={c.n:<4d} t={','.join(f'{t:g}' for t in c.times):8s} {c.description}")
     if scenes:
         print("SPH scenes (trackbench droplet --scene; parameters: trackbench list --params droplet):")
         for name, d in info["scene_info"].items():

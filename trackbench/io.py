@@ -293,11 +293,7 @@ def write_png(fig, path, dpi=None, announce=True, **savefig_kw) -> str:
 
 def write_json(obj, path, indent=1, announce=True) -> str:
     """Write ``obj`` as JSON to ``path`` atomically (benchmark and investigation tables)."""
-    def write(tmp):
-        with open(tmp, "w") as fh:
-            json.dump(obj, fh, indent=indent)
-            fh.write("\n")
-    return write_atomically(path, write, announce)
+    return write_text(json.dumps(obj, indent=indent) + "\n", path, announce)
 
 
 def read_netcdf(path) -> xr.Dataset:
