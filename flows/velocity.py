@@ -387,15 +387,27 @@ class SeparableField(VelocityField):
         return f"{type(self).__name__}({fields or repr(self._steady)})"
 
 
-class _Reversing:
+class _ComesBack:
+    """A separable field whose body is back where it started at ``t = 0`` and at :meth:`_back_at`."""
+
+    def exact_motion(self, t):
+        if abs(t) < 1e-12 or abs(t - self._back_at()) < 1e-9 * max(1.0, t):
+            return self._IDENTITY
+        return None
+
+
+class _Reversing(_ComesBack):
     """The amplitude ``s(t) = 1`` before ``reverse_at`` and ``-1`` after, of a separable field: piecewise
-    steady (its :meth:`field_key` is ``s``), with one breakpoint."""
+    steady (its :meth:`field_key` is ``s``), with one breakpoint; the body is back at ``2 reverse_at``."""
 
     def __init__(self, reverse_at, steady):
         if not (np.isfinite(reverse_at) and reverse_at > 0):
             raise ValueError(f"reverse_at must be positive and finite, got {reverse_at!r}")
         self.reverse_at = float(reverse_at)
         super().__init__(steady)
+
+    def _back_at(self):
+        return 2.0 * self.reverse_at
 
     def amplitude(self, t):
         return 1.0 if t < self.reverse_at else -1.0
@@ -407,9 +419,9 @@ class _Reversing:
         return [self.reverse_at] if 0.0 < self.reverse_at < t_end else []
 
 
-class _Periodic:
+class _Periodic(_ComesBack):
     """The amplitude ``cos(pi t / T)`` of a separable field: its integral vanishes at ``t = T``, where the body
-    is back (and at t = 0)."""
+    is back."""
 
     def __init__(self, period, steady):
         if not (np.isfinite(period) and period > 0):
@@ -417,13 +429,11 @@ class _Periodic:
         self.period = float(period)
         super().__init__(steady)
 
+    def _back_at(self):
+        return self.period
+
     def amplitude(self, t):
         return math.cos(math.pi * t / self.period)
-
-    def exact_motion(self, t):
-        if abs(t) < 1e-12 or abs(t - self.period) < 1e-9 * max(1.0, t):
-            return self._IDENTITY
-        return None
 
 
 class ReversingShear(_Reversing, SeparableField):
@@ -438,13 +448,7 @@ class ReversingShear(_Reversing, SeparableField):
     description = "single vortex, reversed at t = reverse_at"
 
     def __init__(self, reverse_at: float = 1.0):
-        super().__init__(reverse_at, SineVortex())
-
-    def exact_motion(self, t):
-        # The flow undoes itself only at t = 0 and t = 2 reverse_at.
-        if abs(t) < 1e-12 or abs(t - 2.0 * self.reverse_at) < 1e-9 * max(1.0, t):
-            return RigidMotion()
-        return None
+        super().__init__(reverse_at, SineVortex())      # it undoes itself only at t = 0 and t = 2 reverse_at
 
 
 class SingleVortex(_Periodic, SeparableField):

@@ -148,6 +148,12 @@ def _run(cls, case, n, params):
     return _runs[key]
 
 
+def _run_dataset(cls, case, n, params, dataset):
+    """``(case, dataset, who)``: the case, its whole run (``dataset``, or the cached run) and the label."""
+    case = _case(case)
+    return case, (_run(cls, case, n, params) if dataset is None else dataset), f"{_label(cls, case)}, n = {n}"
+
+
 def check_declaration(cls: type, case: Any = None, n: int = N_DEFAULT, params: dict | None = None) -> None:
     """The class attributes of the contract are present and sensible (``case`` and ``n`` unused)."""
     from trackbench.trackers import Parameter, Tracker
@@ -209,9 +215,7 @@ def check_advance(cls: type, case: Any = None, n: int = N_DEFAULT, params: dict 
 def check_run(cls: type, case: Any = None, n: int = N_DEFAULT, params: dict | None = None,
               dataset=None) -> None:
     """A whole run: bounded fractions and volume conserved to the declared ``volume_rtol``."""
-    case = _case(case)
-    ds = _run(cls, case, n, params) if dataset is None else dataset
-    who = f"{_label(cls, case)}, n = {n}"
+    case, ds, who = _run_dataset(cls, case, n, params, dataset)
     c = ds.volume_fraction.values
     assert np.isfinite(c).all(), f"{who}: non-finite volume fractions in the run"
     lo, hi = float(c.min()), float(c.max())
@@ -234,9 +238,7 @@ def check_netcdf_round_trip(cls: type, case: Any = None, n: int = N_DEFAULT, par
     """The run's dataset survives ``write_netcdf`` / ``read_netcdf`` unchanged."""
     from trackbench.io import read_netcdf, write_netcdf
 
-    case = _case(case)
-    ds = _run(cls, case, n, params) if dataset is None else dataset
-    who = f"{_label(cls, case)}, n = {n}"
+    case, ds, who = _run_dataset(cls, case, n, params, dataset)
     with tempfile.TemporaryDirectory(prefix="trackbench-check-") as tmp:
         path = os.path.join(tmp, "run.nc")
         try:
