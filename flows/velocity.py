@@ -388,7 +388,16 @@ class SeparableField(VelocityField):
 
 
 class _ComesBack:
-    """A separable field whose body is back where it started at ``t = 0`` and at :meth:`_back_at`."""
+    """A separable field whose body is back where it started at ``t = 0`` and at :meth:`_back_at`.
+
+    Its one parameter (``reverse_at``, ``period``) is a time, positive and finite.
+    """
+
+    def __init__(self, name, value, steady):
+        if not (np.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be positive and finite, got {value!r}")
+        setattr(self, name, float(value))
+        super().__init__(steady)
 
     def exact_motion(self, t):
         if abs(t) < 1e-12 or abs(t - self._back_at()) < 1e-9 * max(1.0, t):
@@ -399,12 +408,6 @@ class _ComesBack:
 class _Reversing(_ComesBack):
     """The amplitude ``s(t) = 1`` before ``reverse_at`` and ``-1`` after, of a separable field: piecewise
     steady (its :meth:`field_key` is ``s``), with one breakpoint; the body is back at ``2 reverse_at``."""
-
-    def __init__(self, reverse_at, steady):
-        if not (np.isfinite(reverse_at) and reverse_at > 0):
-            raise ValueError(f"reverse_at must be positive and finite, got {reverse_at!r}")
-        self.reverse_at = float(reverse_at)
-        super().__init__(steady)
 
     def _back_at(self):
         return 2.0 * self.reverse_at
@@ -422,12 +425,6 @@ class _Reversing(_ComesBack):
 class _Periodic(_ComesBack):
     """The amplitude ``cos(pi t / T)`` of a separable field: its integral vanishes at ``t = T``, where the body
     is back."""
-
-    def __init__(self, period, steady):
-        if not (np.isfinite(period) and period > 0):
-            raise ValueError(f"period must be positive and finite, got {period!r}")
-        self.period = float(period)
-        super().__init__(steady)
 
     def _back_at(self):
         return self.period
@@ -448,7 +445,7 @@ class ReversingShear(_Reversing, SeparableField):
     description = "single vortex, reversed at t = reverse_at"
 
     def __init__(self, reverse_at: float = 1.0):
-        super().__init__(reverse_at, SineVortex())      # it undoes itself only at t = 0 and t = 2 reverse_at
+        super().__init__("reverse_at", reverse_at, SineVortex())  # undone only at t = 0 and t = 2 reverse_at
 
 
 class SingleVortex(_Periodic, SeparableField):
@@ -463,4 +460,4 @@ class SingleVortex(_Periodic, SeparableField):
     description = "Rider-Kothe single vortex, psi ~ cos(pi t / T), back at t = T"
 
     def __init__(self, period: float = 8.0):
-        super().__init__(period, DeformingVortex())
+        super().__init__("period", period, DeformingVortex())

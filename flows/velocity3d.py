@@ -160,7 +160,7 @@ class ReversingTranslation3D(_Reversing, SeparableField3D):
     description = "translation (u, v, w), reversed at t = reverse_at"
 
     def __init__(self, u: float = 1.0, v: float = 1.0, w: float = 1.0, reverse_at: float = 0.25):
-        super().__init__(reverse_at, Translation3D(u, v, w))
+        super().__init__("reverse_at", reverse_at, Translation3D(u, v, w))
 
     def exact_motion(self, t):
         st = self._steady
@@ -239,4 +239,4 @@ class LeVequeDeformation(_Periodic, SeparableField3D):
     description = "LeVeque 3D deformation, u ~ cos(pi t / T), back at t = T"
 
     def __init__(self, period: float = 3.0):
-        super().__init__(period, Deformation3D())
+        super().__init__("period", period, Deformation3D())
