@@ -26,13 +26,12 @@ MAX_PLANNED_STEPS = 2.0 ** 53
 
 
 def check_resolution(n):
-    """Validate a cell count (an int > 0)."""
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n <= 0:
-        try:
-            if float(n) == int(n) and int(n) > 0 and not isinstance(n, bool):
-                return int(n)
-        except (TypeError, ValueError, OverflowError):
-            pass
+    """Validate a cell count (an int > 0, or a number equal to one; not a bool)."""
+    try:
+        ok = not isinstance(n, bool) and (isinstance(n, (int, np.integer)) or float(n) == int(n)) and int(n) > 0
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
         raise ValueError(f"n must be a positive integer, got {n!r}")
     return int(n)
 
