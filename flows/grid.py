@@ -25,7 +25,7 @@ class UniformGrid:
     #: Number of space dimensions.
     dims = 2
 
-    @property
+    @cached_property
     def _counts(self) -> tuple:
         """Cells per axis, ``(nx, ny[, nz])``."""
         return tuple(getattr(self, k) for k in ("nx", "ny", "nz")[:self.dims])
@@ -55,12 +55,12 @@ class UniformGrid:
     def dy(self) -> float:
         return (self.domain[3] - self.domain[2]) / self.ny
 
-    @property
+    @cached_property
     def shape(self) -> tuple:
         """The arrays' shape, ``(ny, nx)`` (``(nz, ny, nx)`` in 3D)."""
         return self._counts[::-1]
 
-    @property
+    @cached_property
     def spacing(self) -> tuple:
         """``(dx, dy[, dz])``."""
         return tuple(getattr(self, f"d{c}") for c in "xyz"[:self.dims])
