@@ -717,8 +717,9 @@ def build_summary(configs, out_dir):
     data["courant"] = (dims_s, squeeze(courant),
                        {"units": "1", "long_name": "Courant number per face component, max |u_f| dt / h"})
     data["status"] = (dims_s, squeeze(status), {"long_name": "configuration status",
-                                                "flag_values": np.array([0, 1, 2], dtype=np.int8),
-                                                "flag_meanings": "ok failed not_run"})
+                                                "flag_values": np.array(list(STATUS_WORDS), dtype=np.int8),
+                                                "flag_meanings": " ".join(w.replace(" ", "_")
+                                                                          for w in STATUS_WORDS.values())})
     data["error"] = (dims_s, squeeze(error).astype(str), {"long_name": "failure message ('' when ok)"})
     data["tracker_params"] = (dims_s, squeeze(realised).astype(str),
                               {"long_name": "every tracker parameter of the run, defaults included ('' if not run)"})

@@ -38,6 +38,11 @@ def test_sweep_summary_and_baseline(folder):
                           str(folder / "sweep"), workers=1, progress=False, log=lambda m: None)
     assert undescribed(res["summary"]) == []
     assert undescribed(folder / "sweep" / sweep.Config("youngs", "paper-shear", 16, 0.25).filename()) == []
+    with netCDF4.Dataset(res["summary"]) as nc:
+        status = nc.variables["status"]
+        # Every status a summary can hold is declared, each with its word (3, refused, included).
+        assert list(status.flag_values) == list(sweep.STATUS_WORDS) == [0, 1, 2, 3]
+        assert status.flag_meanings.split() == ["ok", "failed", "not_run", "refused"]
     base = folder / "baseline.nc"
     gate.save_baseline(gate.load_summary(res["summary"]), str(base))
     assert undescribed(base) == []
