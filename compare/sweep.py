@@ -62,6 +62,8 @@ TIME_METRICS = ("l1_error", "l1_error_abs", "volume_error")
 #: Scalars per configuration.
 SCALAR_METRICS = ("runtime_s", "compile_s", "steps")
 STATUS_OK, STATUS_FAILED, STATUS_MISSING, STATUS_REFUSED = 0, 1, 2, 3
+#: A configuration's status in words.
+STATUS_WORDS = {STATUS_OK: "ok", STATUS_FAILED: "failed", STATUS_MISSING: "not run", STATUS_REFUSED: "refused"}
 SUMMARY = "summary.nc"
 #: Lock file of a sweep folder: one sweep writes a folder at a time.
 LOCK = ".sweep.lock"
@@ -659,10 +661,7 @@ def build_summary(configs, out_dir):
     swept_cfl = any(c.cfl is not None for c in configs)
     cfls = sorted(set(c.cfl for c in configs if c.cfl is not None)) if swept_cfl else [None]
     n_out = 1 + max(len(get_case(c).times) for c in cases)
-    times = np.full((len(cases), n_out), np.nan)
-    for ic, c in enumerate(cases):
-        tt = (0.0,) + tuple(get_case(c).times)
-        times[ic, : len(tt)] = tt
+    times = output_times(cases, n_out)
 
     shape_s = (len(trackers), len(cases), len(ns), len(cfls))
     shape_t = shape_s + (n_out,)
@@ -700,7 +699,7 @@ def build_summary(configs, out_dir):
     dims_s = ("tracker", "case", "n") + (("cfl",) if swept_cfl else ())
     dims_t = dims_s + ("output",)
     # The last output of each case (cases differ in how many outputs they have).
-    last = np.array([int(np.flatnonzero(np.isfinite(times[ic])).max()) for ic in range(len(cases))])
+    last = np.array([last_output(times[ic]) for ic in range(len(cases))])
     l1_final = np.take_along_axis(data_t["l1_error"], last[None, :, None, None, None]
                                   * np.ones(shape_s + (1,), dtype=int), axis=-1)[..., 0]
     units = {"l1_error": "1", "l1_error_abs": "m2", "volume_error": "1"}
@@ -718,8 +717,9 @@ def build_summary(configs, out_dir):
     data["courant"] = (dims_s, squeeze(courant),
                        {"units": "1", "long_name": "Courant number per face component, max |u_f| dt / h"})
     data["status"] = (dims_s, squeeze(status), {"long_name": "configuration status",
-                                                "flag_values": np.array([0, 1, 2], dtype=np.int8),
-                                                "flag_meanings": "ok failed not_run"})
+                                                "flag_values": np.array(list(STATUS_WORDS), dtype=np.int8),
+                                                "flag_meanings": " ".join(w.replace(" ", "_")
+                                                                          for w in STATUS_WORDS.values())})
     data["error"] = (dims_s, squeeze(error).astype(str), {"long_name": "failure message ('' when ok)"})
     data["tracker_params"] = (dims_s, squeeze(realised).astype(str),
                               {"long_name": "every tracker parameter of the run, defaults included ('' if not run)"})
@@ -753,6 +753,22 @@ def build_summary(configs, out_dir):
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
+def output_times(cases, n_out) -> np.ndarray:
+    """A summary's ``time(case, output)``: t = 0 and each case's output times, NaN-padded to ``n_out``."""
+    from .run import find_case
+
+    times = np.full((len(cases), n_out), np.nan)
+    for ic, c in enumerate(cases):
+        tt = (0.0,) + tuple(find_case(c).times)
+        times[ic, : len(tt)] = tt
+    return times
+
+
+def last_output(times) -> int:
+    """The index of a case's last output in a summary's ``time`` row (NaN-padded beyond it)."""
+    return int(np.flatnonzero(np.isfinite(times)).max())
+
+
 def _status_of(status, trackers, cases, ns, cfls, swept, c):
     return status[trackers.index(c.tracker_label), cases.index(c.case), ns.index(c.n),
                   cfls.index(c.cfl) if swept else 0]
@@ -783,12 +799,10 @@ def format_summary(path) -> str:
             r = t.sel(tracker=tr, case=c)
             st = int(r.status)
             cells.append(f"{float(r.l1_error_final):18.3e}" if st == STATUS_OK
-                         else f"{_STATUS_WORDS.get(st, 'not run'):>18s}")
+                         else f"{STATUS_WORDS.get(st, 'not run'):>18s}")
         lines.append(f"{tr:14s}" + "".join(cells))
     return "\n".join(lines)
 
-
-_STATUS_WORDS = {STATUS_FAILED: "failed", STATUS_MISSING: "not run", STATUS_REFUSED: "refused"}
 
 
 def check_budgets(configs):

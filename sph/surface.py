@@ -46,8 +46,7 @@ COLUMN_JUMP = 1.5
 # ----------------------------------------------------------------------------- detection
 def column_method(x, y, rho_sum, rho0, dx, beta=KOSHIZUKA_BETA, jump=COLUMN_JUMP):
     """The paper's search: Koshizuka density filter, then x-strip columns (boolean mask)."""
-    n = x.shape[0]
-    mask = np.zeros(n, bool)
+    mask = np.zeros(x.shape[0], bool)
     cand = np.nonzero(rho_sum < beta * rho0)[0]
     if cand.size == 0:
         return mask
@@ -62,8 +61,7 @@ def column_method(x, y, rho_sum, rho0, dx, beta=KOSHIZUKA_BETA, jump=COLUMN_JUMP
     jmp = same & (np.diff(ys) > jump * dx)
     mask[cand[o[1:][jmp]]] = True
     mask[cand[o[:-1][jmp]]] = True
-    last = np.ones(o.size, bool)
-    last[:-1] = ~same                      # last element of each strip = its top particle
+    last = np.append(~same, True)          # last element of each strip = its top particle
     has_jump = np.zeros(s.max() + 1, bool)
     has_jump[s[1:][jmp]] = True
     top = last & ~has_jump[s]
@@ -136,12 +134,7 @@ def _marrone(x, y, vol, nf, h, pi, pj, lam_lo, lam_hi):
     s2 = math.sqrt(2.0)
     for k in range(pi.shape[0]):
         for t in range(2):
-            if t == 0:
-                i = pi[k]
-                j = pj[k]
-            else:
-                i = pj[k]
-                j = pi[k]
+            i, j = (pi[k], pj[k]) if t == 0 else (pj[k], pi[k])
             if i >= nf or blocked[i]:
                 continue
             if lam[i] > lam_hi or lam[i] <= lam_lo:
@@ -163,10 +156,7 @@ def _marrone(x, y, vol, nf, h, pi, pj, lam_lo, lam_hi):
                 if abs(nx[i] * jtx + ny[i] * jty) + abs(-ny[i] * rx + nx[i] * ry) < h:
                     blocked[i] = True
     for i in range(nf):
-        if lam[i] <= lam_lo:
-            surf[i] = True
-        elif lam[i] <= lam_hi and not blocked[i]:
-            surf[i] = True
+        surf[i] = lam[i] <= lam_lo or (lam[i] <= lam_hi and not blocked[i])
     return surf, lam, nx, ny
 
 
@@ -206,21 +196,18 @@ def spline_curvature(xs, ys, closed, smoothing=0.0, dx=1.0):
     (tx, ty) the unit tangent and ds the arc length attributed to each point.
     """
     from scipy.interpolate import splprep, splev
-    n = xs.size
-    if n < 5:
-        z = np.zeros(n)
-        return z, z, z, z, 0.0
+    out = np.zeros((4, xs.size))  # k_signed, tx, ty, ds: zero where the points make no curve
+    if xs.size < 5:
+        return (*out, 0.0)
     seg = np.hypot(np.diff(xs), np.diff(ys))
     keep = np.concatenate([[True], seg > 1e-9 * dx])
     xs, ys = xs[keep], ys[keep]
-    idx_keep = np.nonzero(keep)[0]
     if closed:
         xs = np.append(xs, xs[0])
         ys = np.append(ys, ys[0])
     seg = np.hypot(np.diff(xs), np.diff(ys))
     if xs.size < 5 or np.any(seg <= 0):
-        z = np.zeros(n)
-        return z, z, z, z, 0.0
+        return (*out, 0.0)
     t = np.concatenate([[0.0], np.cumsum(seg)])
     t /= t[-1]
     s = smoothing**2 * dx * dx * xs.size if smoothing > 0 else 0.0
@@ -230,8 +217,7 @@ def spline_curvature(xs, ys, closed, smoothing=0.0, dx=1.0):
             warnings.simplefilter("ignore")
             tck, _ = splprep([xs, ys], u=t, s=s, k=3, per=1 if closed else 0, quiet=2)
     except Exception:  # degenerate point sets
-        z = np.zeros(n)
-        return z, z, z, z, 0.0
+        return (*out, 0.0)
     d1 = np.array(splev(t, tck, der=1))
     d2 = np.array(splev(t, tck, der=2))
     sp = np.hypot(d1[0], d1[1])
@@ -247,10 +233,8 @@ def spline_curvature(xs, ys, closed, smoothing=0.0, dx=1.0):
         k, tx, ty = k[:-1], tx[:-1], ty[:-1]
         dsp = dsp[:-1]
         dsp[0] += 0.5 * seg[-1]
-    out = [np.zeros(n) for _ in range(4)]
-    for o, a in zip(out, (k, tx, ty, dsp)):
-        o[idx_keep] = a
-    return out[0], out[1], out[2], out[3], length
+    out[:, keep] = k, tx, ty, dsp
+    return (*out, length)
 
 
 def surface_curvature(x, y, mask, gradc_x, gradc_y, dx, order="x", smoothing=0.0,
