@@ -98,7 +98,8 @@ def _upper_faces(c, a, flux, cb, fu, upper, cs, s, e):
     for i in range(s, e):
         f = a[U(fu + i)]
         v = c[U(cb + i)]
-        flux[U(upper + i)] = f * pure_value(v if f > 0.0 else c[U(cb + cs + i)])
+        w = c[U(cb + cs + i)]           # both loaded: the donor is a select, not a branch
+        flux[U(upper + i)] = f * pure_value(v if f > 0.0 else w)
         nmixed += 1 if (v > SNAP) & (v < 1.0 - SNAP) else 0
     return nmixed
 
@@ -140,9 +141,13 @@ def face_flux_sweep(field, courant, dilatation, axis, lo, hi, count, ring, prm, 
                     for i in range(max(s, 1), min(e + 1, nx)):
                         f = a[U(fb + i)]
                         v = c[U(cb + i - 1)]
+                        vr = c[U(cb + i)]
                         # The donor's value, then its pure value: one rounding a face (24% of the
-                        # x sweep at 256^2 with a rounding of both cells).
-                        flux[U(lower + i)] = f * pure_value(v if f > 0.0 else c[U(cb + i)])
+                        # x sweep at 256^2 with a rounding of both cells). Both cells are loaded
+                        # first, so that choosing the donor is a select, not a branch on the sign
+                        # of the flow (at 200^2 the flux and update passes alone were 20% slower with a
+                        # load under that branch).
+                        flux[U(lower + i)] = f * pure_value(v if f > 0.0 else vr)
                         nmixed += 1 if (v > SNAP) & (v < 1.0 - SNAP) else 0
                     if s == 0:               # the grid's edges: the outside is empty
                         flux[lower] = min(a[fb], 0.0) * pure_value(c[cb])

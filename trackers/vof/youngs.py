@@ -32,6 +32,23 @@ from .sweep import face_flux_sweep
 PURE = SNAP
 
 
+@njit(cache=True, inline="always")
+def _pure_block(c, j, i, b):
+    """The 3x3 block around (j, i) as the sweep sees it (:func:`trackers.vof.normals._block`, every
+    neighbour through :func:`pure_value`): in one pass inside the grid, the copy then the pass at
+    its edges. The centre is mixed (its pure value is itself)."""
+    ny, nx = c.shape
+    if j >= 1 and j < ny - 1 and i >= 1 and i < nx - 1:
+        for q in range(3):
+            for p in range(3):
+                b[q, p] = pure_value(c[j - 1 + q, i - 1 + p])
+    else:
+        _block(c, j, i, b)
+        for q in range(3):
+            for p in range(3):
+                b[q, p] = pure_value(b[q, p])
+
+
 @njit(cache=True)
 def youngs_outflows(c, r, i, alo, ahi, axis, prm, work):
     """Volumes (cell units) that the mixed cell (row ``r`` = j, column ``i``; 2D) gives through its
@@ -41,10 +58,7 @@ def youngs_outflows(c, r, i, alo, ahi, axis, prm, work):
     wp = ahi if ahi > 0.0 else 0.0
     if wn == 0.0 and wp == 0.0:
         return 0.0, 0.0
-    _block(c, r, i, work)
-    for q in range(3):           # the neighbours as the sweep sees them: pure within 1e-12 of 0 or 1
-        for p in range(3):
-            work[q, p] = pure_value(work[q, p])
+    _pure_block(c, r, i, work)
     mx, my = normal_block(work, int(prm[0]))
     alpha = line_constant(mx, my, c[r, i])
     # The strip lies along the sweep: its normal component first (index space, any aspect ratio).
