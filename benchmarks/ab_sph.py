@@ -13,6 +13,7 @@ Verlet list against its cell list, which differ only in the order of the sums).
 
     python -m benchmarks.ab_sph [--only NAME ...] [--json results/sph_ab.json]
     python -m benchmarks.ab_sph --speed --rounds 3 [--only ...]     # run times, interleaved
+    python -m benchmarks.ab_sph --base-python CHECKOUT/.venv/bin/python --base-spelling new  # this solver as the base
 
 The base side's outputs are kept in ``--keep`` (default ``out/ab_sph``) and reused while the spec is
 unchanged (``--force`` reruns them).  ``--speed`` runs each spec in both environments in turn,
@@ -181,12 +182,14 @@ def compare(base, new):
     return rows, attrs, (str(base["status"]), str(new["status"]))
 
 
-def outputs(names, base_python, keep, force=False, log=print, base_only=False, yardstick=False):
-    """Run every spec on both sides and compare; returns one dict per spec."""
+def outputs(names, base_python, keep, force=False, log=print, base_only=False, yardstick=False, spelling="base"):
+    """Run every spec on both sides and compare; returns one dict per spec.  ``spelling``: the
+    base side's spelling of the settings, ``base`` (the start's) or ``new`` (a checkout of this
+    solver)."""
     os.makedirs(keep, exist_ok=True)
     res = []
     for name in names:
-        sb, sn = _spec(name, "base"), _spec(name, "new")
+        sb, sn = _spec(name, spelling), _spec(name, "new")
         key = hashlib.sha1(json.dumps(sb, sort_keys=True).encode()).hexdigest()[:10]
         pb = os.path.join(keep, f"base_{name}_{key}.npz")
         if force or not os.path.exists(pb):
@@ -219,7 +222,7 @@ def outputs(names, base_python, keep, force=False, log=print, base_only=False, y
         ps = dict(sb, state=os.path.abspath(pb))
         one = {}
         for side, py in (("base", base_python), ("new", sys.executable)):
-            one[side] = _run(py, dict(ps, extra=_spec(name, side)["extra"]),
+            one[side] = _run(py, dict(ps, extra=_spec(name, spelling if side == "base" else side)["extra"]),
                              os.path.join(keep, f"rates_{side}_{name}.npz"))
         res[-1]["one_evaluation"] = {k[4:]: float(np.max(np.abs(one["new"][k] - one["base"][k]))
                                                   / max(float(np.max(np.abs(one["base"][k]))), 1e-300))
@@ -234,7 +237,7 @@ def outputs(names, base_python, keep, force=False, log=print, base_only=False, y
     return res
 
 
-def speed(names, base_python, rounds, keep, log=print):
+def speed(names, base_python, rounds, keep, log=print, spelling="base"):
     """Loop run times (``runtime_s``) of each spec, base and new in turn, ``rounds`` times."""
     os.makedirs(keep, exist_ok=True)
     res = []
@@ -242,7 +245,8 @@ def speed(names, base_python, rounds, keep, log=print):
         t = {"base": [], "new": []}
         for _ in range(rounds):
             for side, py in (("base", base_python), ("new", sys.executable)):
-                d = _run(py, _spec(name, side), os.path.join(keep, f"speed_{side}.npz"), warm=True)
+                d = _run(py, _spec(name, spelling if side == "base" else side), os.path.join(keep, f"speed_{side}.npz"),
+                         warm=True)
                 t[side].append(json.loads(str(d["attrs"]))["child_cpu_s"])
         ratio = [b / n for b, n in zip(t["base"], t["new"])]
         res.append(dict(name=name, base_s=t["base"], new_s=t["new"], speedup_per_round=ratio,
@@ -267,6 +271,9 @@ def main(argv=None):
                     help="also compare the base's cell list (neighbour_skin 0) with its Verlet list")
     ap.add_argument("--speed", action="store_true", help="time the specs instead, interleaved")
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--base-spelling", choices=("base", "new"), default="base",
+                    help="the base side's spelling of the settings: the start's (base) or this solver's (new, "
+                         "for a checkout of this solver)")
     ap.add_argument("--json", help="write the rows to this JSON file")
     a = ap.parse_args(argv)
     if a.json:
@@ -274,8 +281,9 @@ def main(argv=None):
         check_outputs(ap, files=(a.json,))
     names = a.only or list(SPECS)
     tick = time.perf_counter()
-    rows = (speed(names, a.base_python, a.rounds, a.keep) if a.speed
-            else outputs(names, a.base_python, a.keep, a.force, base_only=a.base_only, yardstick=a.yardstick))
+    rows = (speed(names, a.base_python, a.rounds, a.keep, spelling=a.base_spelling) if a.speed
+            else outputs(names, a.base_python, a.keep, a.force, base_only=a.base_only, yardstick=a.yardstick,
+                         spelling=a.base_spelling))
     if a.json:
         from trackbench.io import write_json
         write_json(dict(command="python -m benchmarks.ab_sph " + " ".join(argv), rows=rows,

@@ -12,6 +12,8 @@ Eng. 125:145, eq. 2.9; Morris et al. 1997 eq. 11):
 and dt = cfl * min(dt_cv, dt_f) with the viscous one scaled by 0.125 / 0.25 (Morris 1997), and
 the capillary bound when sigma > 0.
 """
+import math
+
 import numpy as np
 from numba import njit
 
@@ -23,9 +25,9 @@ def step_bounds(h, c0, mu_max, a_max, nu, cfl=0.25, sigma=0.0, rho0=1000.0):
     eq. 61; Morris 2000 eq. 29).
     """
     dt_cv = h / (c0 + mu_max)
-    dt_f = np.sqrt(h / a_max) if a_max > 0 else np.inf
-    dt_nu = h * h / nu if nu > 0 else np.inf
-    dt_st = 0.25 * np.sqrt(rho0 * h**3 / (2 * np.pi * sigma)) if sigma > 0 else np.inf
+    dt_f = math.sqrt(h / a_max) if a_max > 0 else math.inf
+    dt_nu = h * h / nu if nu > 0 else math.inf
+    dt_st = 0.25 * math.sqrt(rho0 * h**3 / (2 * math.pi * sigma)) if sigma > 0 else math.inf
     return min(cfl * dt_cv, cfl * dt_f, 0.125 * dt_nu, dt_st), dt_cv, dt_f, dt_nu, dt_st
 
 

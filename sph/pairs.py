@@ -209,17 +209,18 @@ def build(x, y, nf, r_list, pairs_among_boundary):
 
 @njit(cache=True, inline="always")
 def _compact(S, row0, start, nbr, r2c, start_out, nbr_out):
-    cnt = 0
+    # unsigned indices: no wraparound of a negative index per access (see sph.rates.make_pair_loop)
+    cnt = np.uint64(0)
     start_out[0] = 0
     for k in range(start.shape[0] - 1):
         xi = S[row0 + k, 0]
         yi = S[row0 + k, 1]
-        for e in range(start[k], start[k + 1]):
-            j = nbr[e]
+        for e in range(np.uint64(start[k]), np.uint64(start[k + 1])):
+            j = np.uint64(nbr[e])
             dx = xi - S[j, 0]
             dy = yi - S[j, 1]
             nbr_out[cnt] = j
-            cnt += np.int64(dx * dx + dy * dy < r2c)
+            cnt += np.uint64(dx * dx + dy * dy < r2c)
         start_out[k + 1] = cnt
 
 

@@ -228,6 +228,10 @@ def make_pair_loop(pair_terms, to_i=True, to_j=(True, False, True), sums=False, 
         g8 = G[MU_MAX]
         for k in range(rows.shape[0]):
             i = rows[k]
+            e0 = start[i - row0]
+            e1 = start[i - row0 + 1]
+            if e0 == e1:
+                continue        # no partner in this segment (most rows of the fluid-boundary one)
             a = _record(S, i)
             if seg == BB and (a[SK] == WALL or a[SK] == INACTIVE):
                 continue
@@ -235,8 +239,10 @@ def make_pair_loop(pair_terms, to_i=True, to_j=(True, False, True), sums=False, 
             near_i = near[i] if flags else False
             fa = (fx[i], fy[i]) if (force and fx.shape[0] > 0) else (0.0, 0.0)
             a0 = a1 = a2 = a3 = a4 = a5 = a6 = 0.0
-            for e in range(start[i - row0], start[i - row0 + 1]):
-                j = nbr[e]
+            # unsigned pair and partner indices: numba then indexes without the wraparound of a
+            # negative index (a sign test and an add per array and pair)
+            for e in range(np.uint64(e0), np.uint64(e1)):
+                j = np.uint64(nbr[e])
                 b = _record(S, j)
                 kj = b[SK]
                 if seg != FF and ((kj == WALL and not walls) or (kj == INACTIVE and not every_boundary)):
@@ -474,14 +480,14 @@ def rates_np(S, nf, c, grx=None, gry=None):
 
 
 @njit(cache=True)
-def finish(A, S, nf, c, ax, ay, drho, rho_sum, gcx, gcy):
-    """The rate pass's sums as the fluid's rates: accelerations (without gravity), density rates
-    (continuity and delta-SPH), summation density sum_j m_j W_ij (self included) and colour
-    gradient."""
-    w0 = cubic_spline(0.0, c.h)[0]
+def finish(A, S, nf, h, g, ax, ay, drho, rho_sum, gcx, gcy):
+    """The rate pass's sums as the fluid's rates: accelerations (gravity g along -y included),
+    density rates (continuity and delta-SPH), summation density sum_j m_j W_ij (self included)
+    and colour gradient."""
+    w0 = cubic_spline(0.0, h)[0]
     for i in range(nf):
         ax[i] = A[i, AAX]
-        ay[i] = A[i, AAY]
+        ay[i] = A[i, AAY] - g
         drho[i] = A[i, ADR] + A[i, ADD]
         rho_sum[i] = A[i, ACS] + S[i, SM] * w0
         gcx[i] = A[i, AGX]

@@ -52,6 +52,7 @@ class Simulation:
         f = p.fluid
         self.b = tait_b(f.c0, f.rho0, f.gamma)
         self.h = p.h
+        self.g = p.g
         self.x, self.y, self.u, self.v, self.rho, self.m = (
             np.array(getattr(scene, k), float) for k in ("x", "y", "u", "v", "rho", "m"))
         self.nf = self.x.size
@@ -227,8 +228,7 @@ class Simulation:
         G = self.G
         rates.rate_pass(S, nf, ff, fb, self.rows, c, grx, gry, A, G, nl["dist"], self.rate_variant)
         ax, ay, dr = np.empty(nf), np.empty(nf), np.empty(nf)
-        rates.finish(A, S, nf, c, ax, ay, dr, self.rho_sum, self.gcx, self.gcy)
-        ay -= p.g
+        rates.finish(A, S, nf, self.h, self.g, ax, ay, dr, self.rho_sum, self.gcx, self.gcy)
         p_csf = 0.0
         if self.csf_on:
             fx, fy = self.csf
@@ -542,21 +542,27 @@ def run_scene(scene, progress=False, max_wall_s=None, detect_every_output=True, 
     k_out = 1
     nu = p.mu / p.rho0
     a_max = rates.largest_acceleration(lf.a[0], lf.a[1], sim.rho, sim.x)
+    # the settings the loop reads at every step, read once (each read through the models costs
+    # a Python lookup)
+    c0, cfl, rho0, dt_fixed = p.c0, p.cfl, p.rho0, p.dt
+    sigma = p.sigma if sim.st_on else 0.0
+    reorder_every, shifting = p.reorder_every, p.shifting
+    surface_every = p.surface_every if sim.st_detect else 0
+    outs = t_out.tolist()
     try:
-        while k_out < t_out.size:
-            bound, *_ = step_bounds(sim.h, p.c0, sim.last["mu_max"], a_max, nu, p.cfl,
-                                    p.sigma if sim.st_on else 0.0, p.rho0)
+        while k_out < len(outs):
+            bound, *_ = step_bounds(sim.h, c0, sim.last["mu_max"], a_max, nu, cfl, sigma, rho0)
             dt_bounds.append(bound)
-            dt = p.dt if p.dt > 0 else bound
-            dt = min(dt, t_out[k_out] - t) if t_out[k_out] - t > 1e-12 else dt
-            if dt <= 0 or not np.isfinite(dt):
+            dt = dt_fixed if dt_fixed > 0 else bound
+            dt = min(dt, outs[k_out] - t) if outs[k_out] - t > 1e-12 else dt
+            if dt <= 0 or not math.isfinite(dt):
                 raise NonFiniteError(f"time step became {dt} at t = {t:.6g} s")
-            if p.reorder_every > 0 and steps % p.reorder_every == 0:
+            if reorder_every > 0 and steps % reorder_every == 0:
                 sim.reorder(lf)
-            if sim.st_detect and steps % p.surface_every == 0 and steps > 0:
+            if sim.st_detect and steps % surface_every == 0 and steps > 0:
                 sim.update_surface_tension()
             lf.step(sim.x, sim.y, sim.u, sim.v, sim.rho, dt)
-            if p.shifting:
+            if shifting:
                 shift_energy += sim.shift(dt)
             if sim.reflects:
                 k, de = reflect(*sim.walls_np, sim.x, sim.y, sim.u, sim.v, sim.m, p.g)
@@ -570,7 +576,7 @@ def run_scene(scene, progress=False, max_wall_s=None, detect_every_output=True, 
             budget.add(sim.last, dt)
             if bar is not None:
                 bar.update(dt)
-            if t >= t_out[k_out] - 1e-12:
+            if t >= outs[k_out] - 1e-12:
                 record()
                 k_out += 1
             if max_wall_s is not None and time.perf_counter() - t_run > max_wall_s:
