@@ -52,7 +52,6 @@ class Simulation:
         f = p.fluid
         self.b = tait_b(f.c0, f.rho0, f.gamma)
         self.h = p.h
-        self.g = p.g
         self.x, self.y, self.u, self.v, self.rho, self.m = (
             np.array(getattr(scene, k), float) for k in ("x", "y", "u", "v", "rho", "m"))
         self.nf = self.x.size
@@ -228,7 +227,8 @@ class Simulation:
         G = self.G
         rates.rate_pass(S, nf, ff, fb, self.rows, c, grx, gry, A, G, nl["dist"], self.rate_variant)
         ax, ay, dr = np.empty(nf), np.empty(nf), np.empty(nf)
-        rates.finish(A, S, nf, self.h, self.g, ax, ay, dr, self.rho_sum, self.gcx, self.gcy)
+        rates.finish(A, S, nf, c, ax, ay, dr, self.rho_sum, self.gcx, self.gcy)
+        ay -= p.g
         p_csf = 0.0
         if self.csf_on:
             fx, fy = self.csf
