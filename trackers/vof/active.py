@@ -94,6 +94,9 @@ class ActiveSet:
         self._lo = np.zeros((depth, rows, 1 if whole else RUNS), dtype=np.int32)
         self._hi = np.zeros_like(self._lo)
         self._count = np.zeros((depth, rows), dtype=np.int32)
+        # scratch rows of the 3D dilation (:func:`grow_3d`)
+        tmp = (1,) + self._lo.shape[1:] if len(shape) == 3 else (1, 1, 1)
+        self._tmp = (np.zeros(tmp, np.int32), np.zeros(tmp, np.int32), np.zeros(tmp[:2], np.int32))
         if whole:
             self._hi[...] = shape[-1]
             self._count[...] = 1
@@ -107,14 +110,11 @@ class ActiveSet:
         self._finish(c, cc, False, fraction, -1)
 
     def _finish(self, c, cc, clip, fraction, source):
-        if c.ndim == 2:
-            return finish_step(c, cc, clip, fraction, self._lo, self._hi, self._count, self.shift, self.levels,
-                               self.whole, source)
-        if not hasattr(self, "_tmp"):
-            self._tmp = (np.zeros((1,) + self._lo.shape[1:], np.int32), np.zeros((1,) + self._lo.shape[1:], np.int32),
-                         np.zeros((1, self._lo.shape[1]), np.int32))
-        return finish_step_3d(c, cc, clip, fraction, self._lo, self._hi, self._count, self.shift, self.levels,
-                              self.whole, source, *self._tmp)
+        planar = c.ndim == 2
+        if planar:
+            c, cc = c[None], cc[None]
+        return finish_step(c, cc, clip, fraction, self._lo, self._hi, self._count, self.shift, self.levels,
+                           self.whole, source, planar, *self._tmp)
 
     def finish_step(self, c, cc, clip, fraction):
         """End of a step in one call: clip level 1 (if ``clip``), renew the levels, and write the next
@@ -140,55 +140,63 @@ class ActiveSet:
 
 
 @njit(cache=True)
-def mark_rows(c, lo, hi, count, source):
-    """Level 0 from the cells of level ``source`` (the whole grid if ``source < 0``), 2D.
+def mark_rows(c, lo, hi, count, source, planar):
+    """Level 0 from the cells of level ``source`` (the whole grid if ``source < 0``) of an
+    (nz, ny, nx) field (a 2D field as one plane, ``planar``).
 
-    A cell is marked if it is not pure (NaN too), or if it is pure with a 4-neighbour pure of the
-    other kind (the outside of the grid is empty): a mixed neighbour is marked itself, which is
-    enough. Written without short-circuits so that it compiles to selects.
+    A cell is marked if it is not pure (NaN too), or if it is pure with a face neighbour pure of
+    the other kind (four in 2D, six in 3D; the outside of the grid is empty): a mixed neighbour is
+    marked itself, which is enough. Written without short-circuits so that it compiles to selects.
     """
-    ny, nx = c.shape
+    nz, ny, nx = c.shape
     nruns = lo.shape[2]
     zero = np.zeros(nx)
     flag = np.zeros(nx + 1, np.bool_)
-    for j in range(ny):
-        count[0, j] = 0
-        nrun = 1 if source < 0 else count[source, j]
-        if nrun == 0:
-            continue
-        q = 0
-        last = 0
-        row = c[j]
-        below = c[j - 1] if j > 0 else zero
-        above = c[j + 1] if j + 1 < ny else zero
-        for k in range(nrun):
-            s = 0 if source < 0 else lo[source, j, k]
-            e = nx if source < 0 else hi[source, j, k]
-            for i in range(s, e):
-                v = pure_value(row[i])
-                w = 1.0 - v
-                left = pure_value(row[i - 1]) if i > 0 else 0.0
-                right = pure_value(row[i + 1]) if i < nx - 1 else 0.0
-                flag[i] = (((v != 0.0) & (v != 1.0)) | (left == w) | (right == w)
-                           | (pure_value(below[i]) == w) | (pure_value(above[i]) == w))
-            flag[e] = False
-            start = -1
-            for i in range(s, e + 1):
-                if flag[i]:
-                    if start < 0:
-                        start = i
-                elif start >= 0:
-                    # append [start, i), merged with the last run within GAP or when the row is full
-                    if q > 0 and (start <= last + GAP or q == nruns):
-                        last = i
-                        hi[0, j, q - 1] = i
-                    else:
-                        lo[0, j, q] = start
-                        hi[0, j, q] = i
-                        last = i
-                        q += 1
-                    start = -1
-        count[0, j] = q
+    for k in range(nz):
+        for j in range(ny):
+            r = k * ny + j
+            count[0, r] = 0
+            nrun = 1 if source < 0 else count[source, r]
+            if nrun == 0:
+                continue
+            q = 0
+            last = 0
+            row = c[k, j]
+            south = c[k, j - 1] if j > 0 else zero
+            north = c[k, j + 1] if j + 1 < ny else zero
+            down = c[k - 1, j] if k > 0 else zero
+            up = c[k + 1, j] if k + 1 < nz else zero
+            for kk in range(nrun):
+                s = 0 if source < 0 else lo[source, r, kk]
+                e = nx if source < 0 else hi[source, r, kk]
+                for i in range(s, e):
+                    v = pure_value(row[i])
+                    w = 1.0 - v
+                    left = pure_value(row[i - 1]) if i > 0 else 0.0
+                    right = pure_value(row[i + 1]) if i < nx - 1 else 0.0
+                    f = (((v != 0.0) & (v != 1.0)) | (left == w) | (right == w)
+                         | (pure_value(south[i]) == w) | (pure_value(north[i]) == w))
+                    if not planar:
+                        f = f | (pure_value(down[i]) == w) | (pure_value(up[i]) == w)
+                    flag[i] = f
+                flag[e] = False
+                start = -1
+                for i in range(s, e + 1):
+                    if flag[i]:
+                        if start < 0:
+                            start = i
+                    elif start >= 0:
+                        # append [start, i), merged with the last run within GAP or when the row is full
+                        if q > 0 and (start <= last + GAP or q == nruns):
+                            last = i
+                            hi[0, r, q - 1] = i
+                        else:
+                            lo[0, r, q] = start
+                            hi[0, r, q] = i
+                            last = i
+                            q += 1
+                        start = -1
+            count[0, r] = q
 
 
 @njit(cache=True)
@@ -245,126 +253,6 @@ def grow(lo, hi, count, nx):
             count[lev, j] = k
 
 
-@njit(cache=True)
-def relevel(c, lo, hi, count, source):
-    """:func:`mark_rows` from level ``source``, then :func:`grow`."""
-    mark_rows(c, lo, hi, count, source)
-    grow(lo, hi, count, c.shape[1])
-
-
-@njit(cache=True)
-def finish_step(c, cc, clip, fraction, lo, hi, count, shift, levels, whole, source):
-    """:meth:`ActiveSet.finish_step` in one numba call: the clip on level 1, then (unless ``whole``)
-    the new level 0 from a scan of level ``source`` (the whole grid if ``source < 0``) and its
-    dilations, then the dilatation factor on the top level."""
-    added = 0.0
-    removed = 0.0
-    if clip:
-        added, removed = clip_on(c.reshape(-1), c.shape[-1], lo[shift:], hi[shift:], count[shift:], 1)
-    if not whole:
-        relevel(c, lo, hi, count, source)
-    indicator_on(c, cc, fraction, lo[shift:], hi[shift:], count[shift:], levels)
-    return added, removed
-
-
-@njit(cache=True)
-def indicator_on(c, out, fraction, lo, hi, count, lev):
-    """``out = (c > 1/2)`` (or ``out = pure_value(c)`` if ``fraction``) on the cells of level ``lev``."""
-    nx = c.shape[-1]
-    cf = c.reshape(-1)
-    of = out.reshape(-1)
-    for r in range(count.shape[1]):
-        for k in range(count[lev, r]):
-            for p in range(r * nx + lo[lev, r, k], r * nx + hi[lev, r, k]):
-                v = cf[np.uint64(p)]
-                of[np.uint64(p)] = pure_value(v) if fraction else (1.0 if v > 0.5 else 0.0)
-
-
-@njit(cache=True, inline="always")
-def clip_cell(v):
-    """(clipped value, volume added, volume removed) of one cell: [0, 1], the change counted. Only what
-    lies outside [0, 1] moves (round-off of 1e-17 or so in the default form): fractions within
-    :data:`SNAP` of 0 or 1 inside it keep their value. Selects and one exit, so that the loops around
-    it vectorise; a NaN fails every comparison and stays NaN."""
-    w = 0.0 if v < 0.0 else v
-    w = 1.0 if v > 1.0 else w
-    d = w - v                          # > 0: volume added, < 0: removed (0 for a NaN: w = v)
-    d = 0.0 if d != d else d
-    added = d if d > 0.0 else 0.0
-    removed = -d if d < 0.0 else 0.0
-    return w, added, removed
-
-
-@njit(cache=True, fastmath={"reassoc", "nsz", "contract"})
-def clip_on(c, nx, lo, hi, count, lev):
-    """:func:`clip_cell` on the cells of level ``lev`` of the flat field ``c`` (outside it, C is pure)."""
-    added = 0.0
-    removed = 0.0
-    for r in range(count.shape[1]):
-        for k in range(count[lev, r]):
-            for p in range(r * nx + lo[lev, r, k], r * nx + hi[lev, r, k]):
-                w, a, d = clip_cell(c[np.uint64(p)])
-                c[np.uint64(p)] = w
-                added += a
-                removed += d
-    return added, removed
-
-
-# ----------------------------------------------------------------------------
-# 3D: the same levels over the rows r = k ny + j of an (nz, ny, nx) field
-
-@njit(cache=True)
-def mark_rows_3d(c, lo, hi, count, source):
-    """:func:`mark_rows` on a 3D field: a cell is marked if it is not pure, or pure with a face
-    neighbour (six of them; the outside is empty) pure of the other kind."""
-    nz, ny, nx = c.shape
-    nruns = lo.shape[2]
-    zero = np.zeros(nx)
-    flag = np.zeros(nx + 1, np.bool_)
-    for k in range(nz):
-        for j in range(ny):
-            r = k * ny + j
-            count[0, r] = 0
-            nrun = 1 if source < 0 else count[source, r]
-            if nrun == 0:
-                continue
-            q = 0
-            last = 0
-            row = c[k, j]
-            south = c[k, j - 1] if j > 0 else zero
-            north = c[k, j + 1] if j + 1 < ny else zero
-            down = c[k - 1, j] if k > 0 else zero
-            up = c[k + 1, j] if k + 1 < nz else zero
-            for kk in range(nrun):
-                s = 0 if source < 0 else lo[source, r, kk]
-                e = nx if source < 0 else hi[source, r, kk]
-                for i in range(s, e):
-                    v = pure_value(row[i])
-                    w = 1.0 - v
-                    left = pure_value(row[i - 1]) if i > 0 else 0.0
-                    right = pure_value(row[i + 1]) if i < nx - 1 else 0.0
-                    flag[i] = (((v != 0.0) & (v != 1.0)) | (left == w) | (right == w)
-                               | (pure_value(south[i]) == w) | (pure_value(north[i]) == w)
-                               | (pure_value(down[i]) == w) | (pure_value(up[i]) == w))
-                flag[e] = False
-                start = -1
-                for i in range(s, e + 1):
-                    if flag[i]:
-                        if start < 0:
-                            start = i
-                    elif start >= 0:
-                        if q > 0 and (start <= last + GAP or q == nruns):
-                            last = i
-                            hi[0, r, q - 1] = i
-                        else:
-                            lo[0, r, q] = start
-                            hi[0, r, q] = i
-                            last = i
-                            q += 1
-                        start = -1
-            count[0, r] = q
-
-
 @njit(cache=True, inline="always")
 def _union3(slo, shi, scount, sl, ra, rb, rc, dlo, dhi, dcount, dl, rd, widen, nx):
     """Row ``rd`` of level ``dl`` of (``dlo``, ``dhi``, ``dcount``) := the union of rows ``ra``, ``rb``,
@@ -414,6 +302,7 @@ def _union3(slo, shi, scount, sl, ra, rb, rc, dlo, dhi, dcount, dl, rd, widen, n
     dcount[dl, rd] = k
 
 
+
 @njit(cache=True)
 def grow_3d(lo, hi, count, nz, ny, nx, tlo, thi, tcount):
     """Levels 1..L on a 3D field: each the 3x3x3 dilation of the one below, as the union of the rows
@@ -435,15 +324,63 @@ def grow_3d(lo, hi, count, nz, ny, nx, tlo, thi, tcount):
 
 
 @njit(cache=True)
-def finish_step_3d(c, cc, clip, fraction, lo, hi, count, shift, levels, whole, source, tlo, thi, tcount):
-    """:func:`finish_step` on a 3D field (:func:`mark_rows_3d`, :func:`grow_3d`)."""
+def finish_step(c, cc, clip, fraction, lo, hi, count, shift, levels, whole, source, planar, tlo, thi, tcount):
+    """:meth:`ActiveSet.finish_step` in one numba call on an (nz, ny, nx) field (2D: one plane, ``planar``): the
+    clip on level 1, then (unless ``whole``) the new level 0 from a scan of level ``source`` (the whole
+    grid if ``source < 0``) and its dilations, then the dilatation factor on the top level."""
     added = 0.0
     removed = 0.0
     if clip:
         added, removed = clip_on(c.reshape(-1), c.shape[-1], lo[shift:], hi[shift:], count[shift:], 1)
     if not whole:
-        mark_rows_3d(c, lo, hi, count, source)
         nz, ny, nx = c.shape
-        grow_3d(lo, hi, count, nz, ny, nx, tlo, thi, tcount)
+        mark_rows(c, lo, hi, count, source, planar)
+        if planar:
+            grow(lo, hi, count, nx)
+        else:
+            grow_3d(lo, hi, count, nz, ny, nx, tlo, thi, tcount)
     indicator_on(c, cc, fraction, lo[shift:], hi[shift:], count[shift:], levels)
+    return added, removed
+
+
+@njit(cache=True)
+def indicator_on(c, out, fraction, lo, hi, count, lev):
+    """``out = (c > 1/2)`` (or ``out = pure_value(c)`` if ``fraction``) on the cells of level ``lev``."""
+    nx = c.shape[-1]
+    cf = c.reshape(-1)
+    of = out.reshape(-1)
+    for r in range(count.shape[1]):
+        for k in range(count[lev, r]):
+            for p in range(r * nx + lo[lev, r, k], r * nx + hi[lev, r, k]):
+                v = cf[np.uint64(p)]
+                of[np.uint64(p)] = pure_value(v) if fraction else (1.0 if v > 0.5 else 0.0)
+
+
+@njit(cache=True, inline="always")
+def clip_cell(v):
+    """(clipped value, volume added, volume removed) of one cell: [0, 1], the change counted. Only what
+    lies outside [0, 1] moves (round-off of 1e-17 or so in the default form): fractions within
+    :data:`SNAP` of 0 or 1 inside it keep their value. Selects and one exit, so that the loops around
+    it vectorise; a NaN fails every comparison and stays NaN."""
+    w = 0.0 if v < 0.0 else v
+    w = 1.0 if v > 1.0 else w
+    d = w - v                          # > 0: volume added, < 0: removed (0 for a NaN: w = v)
+    d = 0.0 if d != d else d
+    added = d if d > 0.0 else 0.0
+    removed = -d if d < 0.0 else 0.0
+    return w, added, removed
+
+
+@njit(cache=True, fastmath={"reassoc", "nsz", "contract"})
+def clip_on(c, nx, lo, hi, count, lev):
+    """:func:`clip_cell` on the cells of level ``lev`` of the flat field ``c`` (outside it, C is pure)."""
+    added = 0.0
+    removed = 0.0
+    for r in range(count.shape[1]):
+        for k in range(count[lev, r]):
+            for p in range(r * nx + lo[lev, r, k], r * nx + hi[lev, r, k]):
+                w, a, d = clip_cell(c[np.uint64(p)])
+                c[np.uint64(p)] = w
+                added += a
+                removed += d
     return added, removed
