@@ -162,20 +162,21 @@ def normal_block(b, method):
 # numpy references over a whole field
 
 def _blocks_ref(c):
-    """All 3x3 blocks of ``c`` (zero-padded), shape (ny, nx, 3, 3) indexed [.., dj + 1, di + 1]."""
-    p = np.pad(np.asarray(c, dtype=float), 1)
-    ny, nx = np.shape(c)
-    out = np.empty((ny, nx, 3, 3))
-    for q in range(3):
-        for r in range(3):
-            out[:, :, q, r] = p[q:q + ny, r:r + nx]
+    """All 3x3 blocks of ``c`` (3x3x3 in 3D; zero-padded), shape ``c.shape + (3,) * c.ndim``, indexed
+    [.., dj + 1, di + 1] (3D: [.., dk + 1, dj + 1, di + 1])."""
+    c = np.asarray(c, dtype=float)
+    p = np.pad(c, 1)
+    out = np.empty(c.shape + (3,) * c.ndim)
+    for off in np.ndindex(*(3,) * c.ndim):
+        out[(Ellipsis,) + off] = p[tuple(slice(o, o + n) for o, n in zip(off, c.shape))]
     return out
 
 
-def _norm_ref(mx, my):
-    s = np.abs(mx) + np.abs(my)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(s > 0, mx / s, 0.0), np.where(s > 0, my / s, 0.0)
+def _norm_ref(*m):
+    """The components ``m`` scaled to ``|m|_1 = 1`` (0 where they all vanish)."""
+    s = sum(np.abs(v) for v in m)
+    safe = np.where(s > 0, s, 1.0)
+    return tuple(np.where(s > 0, v / safe, 0.0) for v in m)
 
 
 def youngs_ref(c):
@@ -194,7 +195,7 @@ def _cand_ref(b):
     sx = np.where(s[..., 0] >= s[..., 2], 1.0, -1.0)
     cands = [(-(s[..., 1] - s[..., 0]), sy), (-0.5 * (s[..., 2] - s[..., 0]), sy), (-(s[..., 2] - s[..., 1]), sy),
              (sx, -(r[..., 1] - r[..., 0])), (sx, -0.5 * (r[..., 2] - r[..., 0])), (sx, -(r[..., 2] - r[..., 1]))]
-    return [_norm_ref(*np.broadcast_arrays(mx, my)) for mx, my in cands]
+    return [_norm_ref(mx, my) for mx, my in cands]
 
 
 def myc_ref(c):

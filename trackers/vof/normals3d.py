@@ -31,6 +31,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .normals import _blocks_ref, _norm_ref
+
 #: The normals with a 3D form, by their number in :data:`trackers.vof.normals.METHODS`.
 METHODS_3D = ("youngs", "myc")
 
@@ -128,34 +130,15 @@ def normal_block3(b, method):
 # ----------------------------------------------------------------------------
 # numpy references over a whole field
 
-def blocks3_ref(c):
-    """All 3x3x3 blocks of ``c`` (zero-padded), shape (nz, ny, nx, 3, 3, 3) indexed [.., dk + 1, dj + 1, di + 1]."""
-    c = np.asarray(c, dtype=float)
-    p = np.pad(c, 1)
-    nz, ny, nx = c.shape
-    out = np.empty(c.shape + (3, 3, 3))
-    for s in range(3):
-        for q in range(3):
-            for r in range(3):
-                out[..., s, q, r] = p[s:s + nz, q:q + ny, r:r + nx]
-    return out
-
-
-def _norm3_ref(m):
-    s = np.abs(m).sum(axis=0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(s > 0, m / np.where(s > 0, s, 1.0), 0.0)
-
-
 def youngs3_ref(c):
     """numpy reference of the 3D Youngs normal field, shape (3, nz, ny, nx): (mx, my, mz)."""
-    b = blocks3_ref(c)
+    b = _blocks_ref(c)
     w = np.array([1.0, 2.0, 1.0])
     ww = np.outer(w, w)
     mx = -np.einsum("...sq,sq->...", b[..., 2] - b[..., 0], ww)
     my = -np.einsum("...sq,sq->...", b[..., :, 2, :] - b[..., :, 0, :], ww)
     mz = -np.einsum("...sq,sq->...", b[..., 2, :, :] - b[..., 0, :, :], ww)
-    return _norm3_ref(np.stack([mx, my, mz]))
+    return np.stack(_norm_ref(mx, my, mz))
 
 
 def _cc3_ref(b, d):
@@ -171,12 +154,12 @@ def _cc3_ref(b, d):
     t1 = 0.5 * (h[..., 0, 1] - h[..., 2, 1])
     t2 = 0.5 * (h[..., 1, 0] - h[..., 1, 2])
     comp = {d: sign, axes[0]: t1, axes[1]: t2}                  # by array axis
-    return _norm3_ref(np.stack([comp[2], comp[1], comp[0]]))
+    return np.stack(_norm_ref(comp[2], comp[1], comp[0]))
 
 
 def myc3_ref(c):
     """numpy reference of the 3D MYC normal field, shape (3, nz, ny, nx)."""
-    b = blocks3_ref(c)
+    b = _blocks_ref(c)
     cand = [_cc3_ref(b, 2), _cc3_ref(b, 1), _cc3_ref(b, 0)]     # columns along x, y, z
     own = [np.abs(cand[0][0]), np.abs(cand[1][1]), np.abs(cand[2][2])]
     pick = np.where((own[0] >= own[1]) & (own[0] >= own[2]), 0, np.where(own[1] >= own[2], 1, 2))

@@ -26,7 +26,7 @@ from .normals3d import METHODS_3D, block3, normal_block3
 from .plic import line_constant, line_constant_ref, strip_fraction, strip_fraction_ref
 from .plic3d import plane_constant, slab_fraction
 from .split import MODE, SplitVOF
-from .sweep import face_flux_sweep
+from .sweep import apply_fluxes_ref, face_flux_sweep
 
 #: Cells with C <= PURE or C >= 1 - PURE donate ``|a|`` times 0 or 1 without a reconstruction.
 PURE = SNAP
@@ -136,11 +136,7 @@ def plic_face_flux_ref_x(c, a, mx, my, alpha):
 
 def plic_sweep_ref(c, a, cc, axis, method="youngs"):
     """numpy reference of a whole sweep; returns the new field."""
-    f = plic_face_flux_ref(c, a, axis, method)
-    a = np.asarray(a)
-    if axis == 1:
-        return c + f[:, :-1] - f[:, 1:] - cc * (a[:, :-1] - a[:, 1:])
-    return c + f[:-1, :] - f[1:, :] - cc * (a[:-1, :] - a[1:, :])
+    return apply_fluxes_ref(c, plic_face_flux_ref(c, a, axis, method), np.asarray(a), cc, axis)
 
 
 @register
