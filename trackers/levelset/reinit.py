@@ -64,14 +64,15 @@ def _is_interface_node(p, r, c):
 
 
 @njit(cache=True, error_model="numpy")
-def reinit_prepare(p, rows, s0, near, dist, dx, variant):
+def reinit_prepare(p, rows, s0, near, dist, dx, variant, nodes=None, frac=None):
     """From ``phi0 = p`` (ghosts filled): sign ``s0``, interface flag ``near`` and subcell distance
     ``dist = D`` on the nodes of ``rows``. Returns the number of interface nodes.
 
     ``variant = 0``: Russo & Smereka's ``D = dx phi0 / dphi0`` (eq. 13). ``variant = 1``
     ("frozen"): ``D = phi0``, the interface nodes keep their values and the rest of the band is
     reinitialised from them (no zero-contour motion at all; ``|grad phi|`` is not corrected on
-    the interface nodes themselves)."""
+    the interface nodes themselves). With ``nodes`` and ``frac``, also the list of interface nodes
+    and their crossing fractions (:func:`reinit_prepare_subcell`)."""
     tiny = 1e-12 * dx
     count = 0
     for k in range(rows.shape[0]):
@@ -87,6 +88,17 @@ def reinit_prepare(p, rows, s0, near, dist, dx, variant):
                     dist[r, c] = x
                 else:
                     dist[r, c] = dx * x / _dphi(p, r, c, tiny)
+                if nodes is not None:
+                    nodes[count, 0] = r
+                    nodes[count, 1] = c
+                    frac[count, 0] = crossing_fraction(p[r, c + 1], x, p[r, c - 1], p[r, c - 2]) \
+                        if x * p[r, c - 1] < 0.0 else 0.0
+                    frac[count, 1] = crossing_fraction(p[r, c - 1], x, p[r, c + 1], p[r, c + 2]) \
+                        if x * p[r, c + 1] < 0.0 else 0.0
+                    frac[count, 2] = crossing_fraction(p[r + 1, c], x, p[r - 1, c], p[r - 2, c]) \
+                        if x * p[r - 1, c] < 0.0 else 0.0
+                    frac[count, 3] = crossing_fraction(p[r - 1, c], x, p[r + 1, c], p[r + 2, c]) \
+                        if x * p[r + 1, c] < 0.0 else 0.0
                 count += 1
     return count
 
@@ -339,29 +351,7 @@ def reinit_prepare_subcell(p, rows, s0, near, dist, nodes, frac):
     (:func:`crossing_fraction`; 0 where there is no sign change). ``dist = phi0`` there, so that the
     row kernels leave the interface nodes unchanged until :func:`reinit_subcell_nodes` overwrites
     them. Returns the number of interface nodes."""
-    count = 0
-    for k in range(rows.shape[0]):
-        r = rows[k, 0] + G
-        for i in range(rows[k, 1], rows[k, 2]):
-            c = i + G
-            x = p[r, c]
-            s0[r, c] = 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
-            nb = _is_interface_node(p, r, c)
-            near[r, c] = nb
-            if nb:
-                dist[r, c] = x
-                nodes[count, 0] = r
-                nodes[count, 1] = c
-                frac[count, 0] = crossing_fraction(p[r, c + 1], x, p[r, c - 1], p[r, c - 2]) \
-                    if x * p[r, c - 1] < 0.0 else 0.0
-                frac[count, 1] = crossing_fraction(p[r, c - 1], x, p[r, c + 1], p[r, c + 2]) \
-                    if x * p[r, c + 1] < 0.0 else 0.0
-                frac[count, 2] = crossing_fraction(p[r + 1, c], x, p[r - 1, c], p[r - 2, c]) \
-                    if x * p[r - 1, c] < 0.0 else 0.0
-                frac[count, 3] = crossing_fraction(p[r - 1, c], x, p[r + 1, c], p[r + 2, c]) \
-                    if x * p[r + 1, c] < 0.0 else 0.0
-                count += 1
-    return count
+    return reinit_prepare(p, rows, s0, near, dist, 1.0, 1, nodes, frac)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
