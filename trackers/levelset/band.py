@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from scipy import ndimage
 
 from .weno import G
 
@@ -148,20 +149,10 @@ def full_runs(ny, nx):
 
 
 def band_mask_reference(phi, thresh, halo):
-    """Plain numpy version of :func:`band_mask` on an unpadded node array (for tests)."""
+    """Plain numpy/scipy version of :func:`band_mask` on an unpadded node array (for tests): the nodes
+    with ``|phi| < thresh`` dilated by the ``(2 halo + 1)``-square, nothing beyond the grid's edges."""
     core = np.abs(phi) < thresh
-    ny, nx = core.shape
-    out = np.zeros_like(core)
-    for dj in range(-halo, halo + 1):
-        for di in range(-halo, halo + 1):
-            shifted = np.zeros_like(core)
-            ys = slice(max(0, dj), ny + min(0, dj))
-            yd = slice(max(0, -dj), ny + min(0, -dj))
-            xs = slice(max(0, di), nx + min(0, di))
-            xd = slice(max(0, -di), nx + min(0, -di))
-            shifted[yd, xd] = core[ys, xs]
-            out |= shifted
-    return out
+    return ndimage.binary_dilation(core, structure=np.ones((2 * halo + 1,) * 2, dtype=bool))
 
 
 @njit(cache=True, error_model="numpy")
