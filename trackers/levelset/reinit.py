@@ -208,63 +208,52 @@ def _pseudo_step(x, s, am, bp, cm, dp, near, dist, base, a, b, dtau, inv):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _eno2_row(out, base, pm2, pm1, p0, pp1, pp2, s0, near, dist, a, b, dtau, inv, m):
-    """One row of :func:`reinit_stage_eno2` on contiguous 1D slices (node ``q`` is ``p0[q + 2]``;
-    the other arrays are aligned on node ``q``). Branch-free, so that it vectorises."""
+def _row(out, base, pm3, pm2, pm1, p0, pp1, pp2, pp3, s0, near, dist, a, b, dtau, inv, eps, m, weno):
+    """One row of :func:`reinit_stage_eno2` (``weno`` False) or :func:`reinit_stage_weno5` on
+    contiguous 1D slices (node ``q`` is ``p0[q + 3]``; ``s0``, ``near``, ``dist``, ``out``, ``base``
+    are aligned on node ``q``). Branch-free (``weno`` is a constant of each caller), so that it
+    vectorises."""
     for q in range(m):
-        c = q + 2
+        c = q + 3
         x = p0[c]
-        am, bp = _eno2_pair(p0[c - 2], p0[c - 1], x, p0[c + 1], p0[c + 2])
-        cm, dp = _eno2_pair(pm2[c], pm1[c], x, pp1[c], pp2[c])
+        if weno:
+            am, bp = _hj_weno5_pair(p0[c - 3], p0[c - 2], p0[c - 1], x, p0[c + 1], p0[c + 2], p0[c + 3], eps)
+            cm, dp = _hj_weno5_pair(pm3[c], pm2[c], pm1[c], x, pp1[c], pp2[c], pp3[c], eps)
+        else:
+            am, bp = _eno2_pair(p0[c - 2], p0[c - 1], x, p0[c + 1], p0[c + 2])
+            cm, dp = _eno2_pair(pm2[c], pm1[c], x, pp1[c], pp2[c])
         am *= inv
         bp *= inv
         cm *= inv
         dp *= inv
         out[q] = _pseudo_step(x, s0[q], am, bp, cm, dp, near[q], dist[q], base[q], a, b, dtau, inv)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _rows(cur, base, out, s0, near, dist, rows, a, b, dtau, dx, eps, weno):
+    """:func:`_row` over the row intervals ``rows`` (the seven grid rows around each as slices)."""
+    inv = 1.0 / dx
+    for k in range(rows.shape[0]):
+        r = rows[k, 0] + G
+        c0 = rows[k, 1] + G
+        c1 = rows[k, 2] + G
+        _row(out[r, c0:c1], base[r, c0:c1], cur[r - 3, c0 - 3:c1 + 3], cur[r - 2, c0 - 3:c1 + 3],
+             cur[r - 1, c0 - 3:c1 + 3], cur[r, c0 - 3:c1 + 3], cur[r + 1, c0 - 3:c1 + 3],
+             cur[r + 2, c0 - 3:c1 + 3], cur[r + 3, c0 - 3:c1 + 3],
+             s0[r, c0:c1], near[r, c0:c1], dist[r, c0:c1], a, b, dtau, inv, eps, c1 - c0, weno)
 
 
 @njit(cache=True, error_model="numpy")
 def reinit_stage_eno2(cur, base, out, s0, near, dist, rows, a, b, dtau, dx):
-    """:func:`reinit_stage` with ``order = 2``, row by row through :func:`_eno2_row` (same
+    """:func:`reinit_stage` with ``order = 2``, row by row through :func:`_row` (same
     arithmetic; ``s0 = 0`` only occurs on interface nodes, where the subcell update applies)."""
-    inv = 1.0 / dx
-    for k in range(rows.shape[0]):
-        r = rows[k, 0] + G
-        c0 = rows[k, 1] + G
-        c1 = rows[k, 2] + G
-        _eno2_row(out[r, c0:c1], base[r, c0:c1], cur[r - 2, c0 - 2:c1 + 2], cur[r - 1, c0 - 2:c1 + 2],
-                  cur[r, c0 - 2:c1 + 2], cur[r + 1, c0 - 2:c1 + 2], cur[r + 2, c0 - 2:c1 + 2],
-                  s0[r, c0:c1], near[r, c0:c1], dist[r, c0:c1], a, b, dtau, inv, c1 - c0)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _weno_row(out, base, pm3, pm2, pm1, p0, pp1, pp2, pp3, s0, near, dist, a, b, dtau, inv, eps, m):
-    """One row of :func:`reinit_stage_weno5` on contiguous 1D slices (node ``q`` is ``p0[q + 3]``;
-    ``s0``, ``near``, ``dist``, ``out``, ``base`` are aligned on node ``q``). Branch-free."""
-    for q in range(m):
-        c = q + 3
-        x = p0[c]
-        am, bp = _hj_weno5_pair(p0[c - 3], p0[c - 2], p0[c - 1], x, p0[c + 1], p0[c + 2], p0[c + 3], eps)
-        cm, dp = _hj_weno5_pair(pm3[c], pm2[c], pm1[c], x, pp1[c], pp2[c], pp3[c], eps)
-        am *= inv
-        bp *= inv
-        cm *= inv
-        dp *= inv
-        out[q] = _pseudo_step(x, s0[q], am, bp, cm, dp, near[q], dist[q], base[q], a, b, dtau, inv)
+    _rows(cur, base, out, s0, near, dist, rows, a, b, dtau, dx, 0.0, False)
 
 
 @njit(cache=True, error_model="numpy")
 def reinit_stage_weno5(cur, base, out, s0, near, dist, rows, a, b, dtau, dx, eps):
-    """:func:`reinit_stage` with ``order = 5``, row by row through :func:`_weno_row`."""
-    inv = 1.0 / dx
-    for k in range(rows.shape[0]):
-        r = rows[k, 0] + G
-        c0 = rows[k, 1] + G
-        c1 = rows[k, 2] + G
-        _weno_row(out[r, c0:c1], base[r, c0:c1], cur[r - 3, c0 - 3:c1 + 3], cur[r - 2, c0 - 3:c1 + 3],
-                  cur[r - 1, c0 - 3:c1 + 3], cur[r, c0 - 3:c1 + 3], cur[r + 1, c0 - 3:c1 + 3],
-                  cur[r + 2, c0 - 3:c1 + 3], cur[r + 3, c0 - 3:c1 + 3],
-                  s0[r, c0:c1], near[r, c0:c1], dist[r, c0:c1], a, b, dtau, inv, eps, c1 - c0)
+    """:func:`reinit_stage` with ``order = 5``, row by row through :func:`_row`."""
+    _rows(cur, base, out, s0, near, dist, rows, a, b, dtau, dx, eps, True)
 
 
 @njit(cache=True, error_model="numpy")
