@@ -29,6 +29,24 @@ from numba import njit
 
 
 @njit(cache=True, inline="always")
+def reflect(m, a):
+    """``(|m|, a - min(m, 0))``: a negative normal component reflected (``x -> 1 - x``) and the
+    line (plane) constant ``a`` moved with it, as the area and volume functions take them."""
+    if m < 0.0:
+        return -m, a - m
+    return m, a
+
+
+@njit(cache=True, inline="always")
+def reflect_shift(m, shift):
+    """``(|m|, shift + min(m, 0))``: the reflection of :func:`reflect` for an inverse, which adds
+    the ``shift`` back to the constant it finds."""
+    if m < 0.0:
+        return -m, shift + m
+    return m, shift
+
+
+@njit(cache=True, inline="always")
 def _area_sorted(m1, m2, alpha):
     """Area under ``m1 x + m2 y <= alpha`` in the unit square, ``0 <= m1 <= m2``."""
     if alpha <= 0.0:
@@ -51,13 +69,8 @@ def cut_area(mx, my, alpha):
     Scardovelli & Zaleski 2000, the 2D area function. Any signs of ``mx, my``;
     ``(0, 0)`` gives 1 if ``alpha >= 0`` else 0.
     """
-    a = alpha
-    if mx < 0.0:
-        a -= mx
-        mx = -mx
-    if my < 0.0:
-        a -= my
-        my = -my
+    mx, a = reflect(mx, alpha)
+    my, a = reflect(my, a)
     if mx <= my:
         return _area_sorted(mx, my, a)
     return _area_sorted(my, mx, a)
@@ -80,15 +93,8 @@ def line_constant(mx, my, c):
         c = 0.0
     elif c > 1.0:
         c = 1.0
-    shift = 0.0
-    ax = mx
-    ay = my
-    if ax < 0.0:
-        shift += ax
-        ax = -ax
-    if ay < 0.0:
-        shift += ay
-        ay = -ay
+    ax, shift = reflect_shift(mx, 0.0)
+    ay, shift = reflect_shift(my, shift)
     if ax <= ay:
         m1 = ax
         m2 = ay

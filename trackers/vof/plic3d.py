@@ -46,6 +46,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .plic import reflect, reflect_shift
+
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _sort3(a, b, c):
@@ -90,16 +92,9 @@ def cut_volume(mx, my, mz, alpha):
 
     Any signs of the components; ``(0, 0, 0)`` gives 1 if ``alpha >= 0`` else 0.
     """
-    a = alpha
-    if mx < 0.0:
-        a -= mx
-        mx = -mx
-    if my < 0.0:
-        a -= my
-        my = -my
-    if mz < 0.0:
-        a -= mz
-        mz = -mz
+    mx, a = reflect(mx, alpha)
+    my, a = reflect(my, a)
+    mz, a = reflect(mz, a)
     s = mx + my + mz
     if s <= 0.0:
         return 1.0 if a >= 0.0 else 0.0
@@ -186,19 +181,9 @@ def plane_constant(mx, my, mz, c):
         c = 0.0
     elif c > 1.0:
         c = 1.0
-    shift = 0.0
-    ax = mx
-    ay = my
-    az = mz
-    if ax < 0.0:
-        shift += ax
-        ax = -ax
-    if ay < 0.0:
-        shift += ay
-        ay = -ay
-    if az < 0.0:
-        shift += az
-        az = -az
+    ax, shift = reflect_shift(mx, 0.0)
+    ay, shift = reflect_shift(my, shift)
+    az, shift = reflect_shift(mz, shift)
     s = ax + ay + az
     if s <= 0.0:
         return shift
