@@ -47,6 +47,16 @@ def reflect_shift(m, shift):
 
 
 @njit(cache=True, inline="always")
+def unit_clamp(c):
+    """``c`` held in [0, 1] (a NaN stays NaN), as the inverses take a fraction."""
+    if c < 0.0:
+        return 0.0
+    if c > 1.0:
+        return 1.0
+    return c
+
+
+@njit(cache=True, inline="always")
 def _area_sorted(m1, m2, alpha):
     """Area under ``m1 x + m2 y <= alpha`` in the unit square, ``0 <= m1 <= m2``."""
     if alpha <= 0.0:
@@ -89,10 +99,7 @@ def line_constant(mx, my, c):
 
     then shifted back by the reflection. ``c`` is clamped to [0, 1].
     """
-    if c < 0.0:
-        c = 0.0
-    elif c > 1.0:
-        c = 1.0
+    c = unit_clamp(c)
     ax, shift = reflect_shift(mx, 0.0)
     ay, shift = reflect_shift(my, shift)
     if ax <= ay:

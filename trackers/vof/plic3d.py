@@ -46,7 +46,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .plic import reflect, reflect_shift
+from .plic import reflect, reflect_shift, unit_clamp
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -177,10 +177,7 @@ def plane_constant(mx, my, mz, c):
     piece of the volume function holding ``min(c, 1 - c)`` found by its end values, and ``alpha``
     taken from the piece's closed form; then scaled and shifted back.
     """
-    if c < 0.0:
-        c = 0.0
-    elif c > 1.0:
-        c = 1.0
+    c = unit_clamp(c)
     ax, shift = reflect_shift(mx, 0.0)
     ay, shift = reflect_shift(my, shift)
     az, shift = reflect_shift(mz, shift)
