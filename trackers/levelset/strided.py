@@ -40,15 +40,6 @@ def fill_ghosts(P):
         P[tuple(hi)] = P[tuple(hi_src)]
 
 
-def full_runs(shape):
-    """The runs ``(q0, v0, m)`` of every node of an unpadded ``shape`` (one per line of the last axis)."""
-    padded = tuple(n + 2 * G for n in shape)
-    lines = np.argwhere(np.ones(shape[:-1], dtype=bool))
-    q0 = np.ravel_multi_index(tuple((lines + G).T) + (np.full(len(lines), G),), padded)
-    v0 = np.ravel_multi_index(tuple(lines.T) + (np.zeros(len(lines), dtype=np.int64),), shape)
-    return np.stack([q0, v0, np.full(len(lines), shape[-1])], axis=1).astype(np.int64)
-
-
 def mask_runs(mask):
     """The runs ``(q0, v0, m)`` of the nodes where the unpadded ``mask`` is true."""
     shape = mask.shape
@@ -62,6 +53,11 @@ def mask_runs(mask):
     q0 = np.ravel_multi_index(tuple((lines + G).T) + (start + G,), padded)
     v0 = np.ravel_multi_index(tuple(lines.T) + (start,), shape)
     return np.stack([q0, v0, stop - start], axis=1).astype(np.int64).reshape(-1, 3)
+
+
+def full_runs(shape):
+    """The runs ``(q0, v0, m)`` of every node of an unpadded ``shape`` (one per line of the last axis)."""
+    return mask_runs(np.ones(shape, dtype=bool))
 
 
 def strides(P):
