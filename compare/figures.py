@@ -34,15 +34,15 @@ without the prefix.
 """
 from __future__ import annotations
 
-import csv
-import io as _io
 import math
 import os
 import re
 
 import numpy as np
 
-from trackbench.io import write_png, write_text
+from trackbench.io import write_csv, write_png, write_text
+
+from .sweep import STATUS_WORDS, last_output, output_times
 
 #: Paper figure -> (case, file stem).
 PAPER_FIGURES = {
@@ -116,17 +116,12 @@ def load_sweeps(from_dirs):
         parts.append(s)
     if len(parts) == 1:
         return parts[0]
-    from .run import find_case as get_case
-
     attrs = dict(parts[0].attrs)
     parts = [p.drop_vars("time") for p in parts]
     merged = parts[0]
     for other in parts[1:]:
         merged = merged.combine_first(other)
-    times = np.full((merged.sizes["case"], merged.sizes["output"]), np.nan)
-    for ic, c in enumerate(map(str, merged.case.values)):
-        tt = (0.0,) + tuple(get_case(c).times)
-        times[ic, : len(tt)] = tt
+    times = output_times([str(c) for c in merged.case.values], merged.sizes["output"])
     merged = merged.assign_coords(time=(("case", "output"), times, {"units": "s"}))
     merged["status"] = merged.status.fillna(2).astype(np.int8)
     for v in ("error", "file"):
@@ -605,11 +600,6 @@ def convergence_figure(summary, path):
 # Tables
 # ---------------------------------------------------------------------------------------------
 
-def _final_index(summary, case):
-    times = summary.time.sel(case=case).values
-    return int(np.flatnonzero(np.isfinite(times)).max())
-
-
 def final_error(summary, tracker, case, n, variable="l1_error"):
     """``variable`` (``l1_error`` or ``l1_error_abs``) at the case's last output; NaN if not run or failed."""
     if n not in [int(v) for v in summary.n.values] or tracker not in summary.tracker.values:
@@ -617,7 +607,7 @@ def final_error(summary, tracker, case, n, variable="l1_error"):
     s = _sel(summary, tracker=tracker, case=case, n=n)
     if int(s.status) != 0:
         return float("nan")
-    return float(s[variable].values[_final_index(summary, case)])
+    return float(s[variable].values[last_output(summary.time.sel(case=case).values)])
 
 
 def error_rows(summary):
@@ -634,7 +624,7 @@ def error_rows(summary):
                 for k, t in enumerate(times):
                     if not np.isfinite(t):
                         continue
-                    last = k == int(np.flatnonzero(np.isfinite(times)).max())
+                    last = k == last_output(times)
                     rows.append({
                         "case": case, "tracker": tr, "n": n, "time": float(t),
                         "status": STATUS_WORDS[int(s.status)],
@@ -693,10 +683,6 @@ def published_block(summary) -> list:
     return out
 
 
-#: A configuration's summary status in words (compare/sweep.py: 3 is a tracker with no form in the case's dims).
-STATUS_WORDS = {0: "ok", 1: "failed", 2: "not run", 3: "refused"}
-
-
 def _status_word(sel):
     return {**STATUS_WORDS, 0: "n/a"}[int(sel.status)]
 
@@ -708,13 +694,8 @@ def _fmt(v):
 def errors_tables(summary, md_path, csv_path):
     """errors.md (readable tables) and errors.csv (the long table)."""
     rows = error_rows(summary)
-    buf = _io.StringIO()
-    fields = list(rows[0]) if rows else []
-    w = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: (f"{v:.6e}" if isinstance(v, float) else v) for k, v in r.items()})
-    write_text(buf.getvalue(), csv_path)
+    write_csv([{k: (f"{v:.6e}" if isinstance(v, float) else v) for k, v in r.items()} for r in rows], csv_path,
+              fieldnames=list(rows[0]) if rows else [], lineterminator="\n")
 
     trackers = [str(t) for t in summary.tracker.values]
     ns = [int(v) for v in summary.n.values]
