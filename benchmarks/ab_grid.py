@@ -3,6 +3,8 @@
     python -m benchmarks.ab_grid --base /work/wt/base               # every configuration at n = 32
     python -m benchmarks.ab_grid --base /work/wt/base --quick       # a few per tracker
     python -m benchmarks.ab_grid --base /work/wt/base --timing      # run times, interleaved, at larger n
+    python -m benchmarks.ab_grid --base /work/wt/base --timing --rounds 21 --runs 3 --json T.json
+    python -m benchmarks.ab_grid --base OTHER --time-step case      # each case's own stepping, both sides
 
 Two worker processes run the configurations: one in the other checkout's venv (``BASE/.venv``,
 with its own numba cache folder, so that nothing is written into that checkout) and one in this
@@ -13,10 +15,18 @@ fields of every time declaration (steady, piecewise with ``field_key`` and ``bre
 separable, undeclared with a stream function, undeclared with velocities only). Every numeric
 variable of the two records (the fields at each output time, the errors, the diagnostics) is
 compared with ``np.array_equal`` (NaN equal to NaN; -0.0 equal to 0.0) and the differences are
-listed with their largest size. With ``--timing`` both workers set each configuration up
+listed with their largest size. Both sides step alike: by default every run takes the fixed schedule
+(``time_step="fixed"``, what a revision without adaptive steps does anyway), so that a preset or
+user field that steps adaptively by default is compared with the same steps as the other side;
+``--time-step case`` lets each side step as its cases declare (against a revision that has adaptive
+steps too: the adaptive runs' outputs). With ``--timing`` both workers set each configuration up
 (compiled and a few steps in) and then time ``--rounds`` bursts of 40 steps in turn, alternating
-which goes first; the best burst of each side (the least disturbed by other work on this shared
-machine) and their ratio (this checkout over the base) are reported.
+which goes first; a burst is timed in the worker's CPU time (``time.process_time``: the other work
+on a shared machine does not count, though it still disturbs the caches), and the best burst of
+each side (the least disturbed) and their ratio (this checkout over the base) are reported; the
+steps timed are the fixed schedule's on both sides (the same ``t`` and ``dt``), so an adaptive
+run's step sizing is not in them. ``--runs N`` goes over the whole list N times and keeps each
+side's best over all of them.
 
 Only the public run API (``run_case``, ``flows``) is used, so any two revisions compare.
 """
@@ -189,7 +199,7 @@ def worker():
         if job.get("op") == "steps":
             # Time ``k`` steps of a live tracker, going on along its run (started afresh at the end).
             trk, case, times, pos = live[job["key"]]
-            tick = time.perf_counter()
+            tick = time.process_time()
             for _ in range(job["k"]):
                 if pos == len(times):
                     trk.initialize(case.shape)
@@ -197,7 +207,7 @@ def worker():
                 trk.advance(case.flow, *times[pos])
                 pos += 1
             live[job["key"]][3] = pos
-            out.write(json.dumps({"ok": True, "seconds": time.perf_counter() - tick}) + "\n")
+            out.write(json.dumps({"ok": True, "seconds": time.process_time() - tick}) + "\n")
             out.flush()
             continue
         if job.get("op") == "setup":
@@ -214,7 +224,8 @@ def worker():
             continue
         try:
             case = users[job["case"]] if job["case"] in users else get_case(job["case"])
-            ds = compare.run_case(job["tracker"], case, n=job["n"], params=job["params"], warmup=True)
+            ds = compare.run_case(job["tracker"], case, n=job["n"], params=job["params"], warmup=True,
+                                  **_time_step(compare.run_case, job.get("time_step", "fixed")))
             data = ds.data if isinstance(getattr(ds, "data", None), dict) else {
                 k: (None, ds[k].values, None) for k in ds.data_vars}
             arrays = {k: np.asarray(v[1]) for k, v in data.items() if np.asarray(v[1]).dtype.kind in "fiub"}
@@ -225,6 +236,16 @@ def worker():
             reply = {"ok": False, "error": f"{type(exc).__name__}: {exc}"}
         out.write(json.dumps(reply) + "\n")
         out.flush()
+
+
+def _time_step(run_case, time_step):
+    """``run_case``'s keyword for ``time_step`` ("fixed", or "case": the case's own), where it has one: a
+    revision without adaptive steps steps fixed anyway."""
+    import inspect
+
+    if time_step == "case" or "time_step" not in inspect.signature(run_case).parameters:
+        return {}
+    return {"time_step": time_step}
 
 
 class Worker:
@@ -284,6 +305,9 @@ def main(argv=None):
     ap.add_argument("--cases", help="comma-separated subset")
     ap.add_argument("--timing", action="store_true", help="compare run times instead of outputs")
     ap.add_argument("--rounds", type=int, default=15, help="--timing: bursts of steps per side")
+    ap.add_argument("--runs", type=int, default=1, help="--timing: passes over the configurations (best of all)")
+    ap.add_argument("--time-step", choices=("fixed", "case"), default="fixed",
+                    help="outputs: fixed steps on both sides (the default), or each case's own time_step")
     ap.add_argument("--json", help="write the rows to this JSON file")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     argv = sys.argv[1:] if argv is None else argv
@@ -302,9 +326,11 @@ def main(argv=None):
     try:
         with tempfile.TemporaryDirectory(prefix="trackbench-ab-") as tmp:
             if a.timing:
-                rows = timing(base, new, timing_configurations(trackers, cases), a.rounds)
+                rows = timing(base, new, timing_configurations(trackers, cases), a.rounds, a.runs)
+                rows["command"] = "python -m benchmarks.ab_grid " + " ".join(argv)
             else:
-                rows = outputs(base, new, configurations(a.quick, a.n, trackers, cases), tmp)
+                jobs = [dict(job, time_step=a.time_step) for job in configurations(a.quick, a.n, trackers, cases)]
+                rows = outputs(base, new, jobs, tmp)
     finally:
         base.close()
         new.close()
@@ -340,31 +366,44 @@ def outputs(base, new, jobs, tmp):
     return rows
 
 
-def timing(base, new, jobs, rounds, steps=40):
+def timing(base, new, jobs, rounds, runs=1, steps=40):
     """Per configuration: both workers set the tracker up (compiled, a few steps in), then take
     ``rounds`` bursts of ``steps`` steps each, alternating which goes first; the best burst of each
-    (the least disturbed by other work on the machine) and their ratio are reported."""
+    (the least disturbed by other work on the machine) and their ratio are reported. With ``runs`` > 1
+    the whole list is run that many times over (each configuration set up afresh each time), and
+    each side's best over every run is taken."""
+    best = [{"base": [], "new": []} for _ in jobs]
+    for run in range(runs):
+        for job, kept in zip(jobs, best):
+            times = {"base": [], "new": []}
+            for w, key in ((base, "base"), (new, "new")):
+                rep = w.run({**job, "op": "setup", "key": 0})
+                if not rep.get("ok"):
+                    raise RuntimeError(f"{key}: {label(job)}: {rep.get('error')}")
+                w.run({"op": "steps", "key": 0, "k": 3})
+            for r in range(rounds):
+                order = ((base, "base"), (new, "new")) if r % 2 == 0 else ((new, "new"), (base, "base"))
+                for w, key in order:
+                    times[key].append(w.run({"op": "steps", "key": 0, "k": steps})["seconds"] / steps)
+            for key in kept:
+                kept[key].append(min(times[key]))
+            tb, tn = min(times["base"]), min(times["new"])
+            print(f"{'' if runs == 1 else f'run {run + 1}: '}{label(job)}  base {tb * 1e6:9.1f} us/step  "
+                  f"new {tn * 1e6:9.1f} us/step  new/base {tn / tb:5.2f}", flush=True)
     rows = []
-    ratios = []
-    for job in jobs:
-        times = {"base": [], "new": []}
-        for w, key in ((base, "base"), (new, "new")):
-            rep = w.run({**job, "op": "setup", "key": 0})
-            if not rep.get("ok"):
-                raise RuntimeError(f"{key}: {label(job)}: {rep.get('error')}")
-            w.run({"op": "steps", "key": 0, "k": 3})
-        for r in range(rounds):
-            order = ((base, "base"), (new, "new")) if r % 2 == 0 else ((new, "new"), (base, "base"))
-            for w, key in order:
-                times[key].append(w.run({"op": "steps", "key": 0, "k": steps})["seconds"] / steps)
-        tb, tn = min(times["base"]), min(times["new"])
-        ratios.append(tn / tb)
-        rows.append({**job, "base_s_per_step": times["base"], "new_s_per_step": times["new"], "ratio": tn / tb})
-        print(f"{label(job)}  base {tb * 1e6:9.1f} us/step  new {tn * 1e6:9.1f} us/step  new/base {tn / tb:5.2f}",
-              flush=True)
-    print(f"geometric mean new/base {math.exp(statistics.fmean(math.log(r) for r in ratios)):.3f}, "
-          f"largest {max(ratios):.2f}", flush=True)
-    return rows
+    for job, kept in zip(jobs, best):
+        tb, tn = min(kept["base"]), min(kept["new"])
+        rows.append({**job, "base_us_per_step": round(tb * 1e6, 2), "new_us_per_step": round(tn * 1e6, 2),
+                     "ratio": round(tn / tb, 4),
+                     "ratio_per_run": [round(n / b, 4) for b, n in zip(kept["base"], kept["new"])]})
+        if runs > 1:
+            print(f"best of {runs} runs: {label(job)}  base {tb * 1e6:9.1f}  new {tn * 1e6:9.1f} us/step  "
+                  f"new/base {tn / tb:5.2f}", flush=True)
+    ratios = [row["ratio"] for row in rows]
+    gmean = math.exp(statistics.fmean(math.log(r) for r in ratios))
+    print(f"geometric mean new/base {gmean:.3f}, largest {max(ratios):.2f}", flush=True)
+    return {"rows": rows, "runs": runs, "rounds": rounds, "steps_per_burst": steps, "clock": "CPU time (process_time)",
+            "geometric_mean": round(gmean, 4), "largest": max(ratios)}
 
 
 if __name__ == "__main__":
