@@ -431,9 +431,9 @@ FILES.update({
                     "python -m benchmarks.ab_sph --yardstick --json results/sph_ab.json"),
     "sph_ab_speed.json": ("data", "every SPH scene's run against the solver before its redesign, alternated: CPU "
                           "seconds of the same run in each",
-                          "python -m benchmarks.ab_sph --speed --rounds 2 --only droplet-paper droplet-physical "
-                          "droplet-paper-csf still-tank dam-break dam-break-paper laplace-drop sessile-drop "
-                          "sessile-drop-image-wall disk dam-break-r2-whole --json results/sph_ab_speed.json"),
+                          "python -m benchmarks.ab_sph --speed --rounds 3 --only droplet-paper droplet-water "
+                          "droplet-physical still-tank-whole dam-break laplace-drop-whole sessile-drop-whole disk "
+                          "--json results/sph_ab_speed.json"),
     "grid_ab_speed.json": ("data", "every grid tracker's time step against the code before its sweeps and velocity "
                            "sampling were rewritten (f9793f8), side by side and interleaved: CPU microseconds a step "
                            "of each (the best burst of 40 steps over 3 runs of 21), and their ratio",
