@@ -90,6 +90,15 @@ def along(r, roff, na):
 
 
 @njit(cache=True, inline="always")
+def run_bounds(lo, hi, r, k):
+    """Cells ``[s, e)`` of run ``k`` of row ``r`` at level 1, as 64-bit integers. The active set stores
+    them as int32; a loop over an int32 index sign-extends it and recomputes an address every
+    iteration (the x sweep's update loop: 13 instructions per 4 cells, 11 with int64; the x and
+    y youngs sweeps at 200^2 about 5% faster)."""
+    return np.int64(lo[1, r, k]), np.int64(hi[1, r, k])
+
+
+@njit(cache=True, inline="always")
 def _upper_faces(c, a, flux, cb, fu, upper, cs, s, e):
     """Donor-cell fluxes of the upper faces of cells ``s..e-1`` of a row (``cb`` its first cell, ``fu``
     its first upper face) along a sweep whose upper neighbour is ``cs`` cells on; returns the number of
@@ -136,8 +145,7 @@ def face_flux_sweep(field, courant, dilatation, axis, lo, hi, count, ring, prm, 
             nmixed = 0
             if last:
                 for k in range(count[1, r]):
-                    s = lo[1, r, k]
-                    e = hi[1, r, k]
+                    s, e = run_bounds(lo, hi, r, k)
                     for i in range(max(s, 1), min(e + 1, nx)):
                         f = a[U(fb + i)]
                         v = c[U(cb + i - 1)]
@@ -156,8 +164,7 @@ def face_flux_sweep(field, courant, dilatation, axis, lo, hi, count, ring, prm, 
                         nmixed += 1 if mixed(c[cb + nx - 1]) else 0
             else:
                 for k in range(count[1, r]):
-                    s = lo[1, r, k]
-                    e = hi[1, r, k]
+                    s, e = run_bounds(lo, hi, r, k)
                     if m == 0:
                         for i in range(s, e):
                             flux[U(lower + i)] = min(a[U(fb + i)], 0.0) * pure_value(c[U(cb + i)])
@@ -174,8 +181,7 @@ def face_flux_sweep(field, courant, dilatation, axis, lo, hi, count, ring, prm, 
                     k1 = 0
                     n1 = count[1, r]
                     for k in range(count[1, r2]):
-                        i0 = lo[1, r2, k]
-                        e = hi[1, r2, k]
+                        i0, e = run_bounds(lo, hi, r2, k)
                         while i0 < e:
                             while k1 < n1 and hi[1, r, k1] <= i0:
                                 k1 += 1
@@ -187,7 +193,8 @@ def face_flux_sweep(field, courant, dilatation, axis, lo, hi, count, ring, prm, 
                             i0 = i1
             # The mixed donors' own outflows (they lie in level 0).
             for k in range(count[1, r] if nmixed > 0 else 0):
-                for i in range(lo[1, r, k], hi[1, r, k]):
+                s, e = run_bounds(lo, hi, r, k)
+                for i in range(s, e):
                     if mixed(c[U(cb + i)]):
                         alo = a[fb + i]
                         ahi = a[fb + fup + i]
@@ -206,8 +213,7 @@ def face_flux_sweep(field, courant, dilatation, axis, lo, hi, count, ring, prm, 
             upper = lower + 1 if last else (((fb // nx) + roff) % depth) * w + 1
             out = 0.0
             for k in range(count[1, r]):
-                s = lo[1, r, k]
-                e = hi[1, r, k]
+                s, e = run_bounds(lo, hi, r, k)
                 for i in range(s, e):
                     c[U(cb + i)] += (flux[U(lower + i)] - flux[U(upper + i)]
                                      - cc[U(cb + i)] * (a[U(fb + i)] - a[U(fb + fup + i)]))
