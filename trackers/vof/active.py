@@ -70,6 +70,15 @@ def pure_value_ref(c):
 
 
 @njit(cache=True, inline="always")
+def run_bounds(lo, hi, level, r, k):
+    """Cells ``[s, e)`` of run ``k`` of row ``r`` at ``level``, as 64-bit integers. They are stored as
+    int32; a loop over an int32 index sign-extends it and recomputes an address every iteration (the
+    x sweep's update loop: 13 instructions per 4 cells, 11 with int64; the youngs x and y sweeps at
+    200^2 about 5% faster)."""
+    return np.int64(lo[level, r, k]), np.int64(hi[level, r, k])
+
+
+@njit(cache=True, inline="always")
 def mixed(v):
     """Whether a donor is mixed (reconstructed by its method): ``SNAP < v < 1 - SNAP``."""
     return v > SNAP and v < 1.0 - SNAP

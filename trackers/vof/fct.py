@@ -32,7 +32,7 @@ from numba import njit
 
 from ..base import Parameter
 from ..registry import register
-from .active import pure_value, pure_value_ref
+from .active import pure_value, pure_value_ref, run_bounds
 from .split import MODE, SplitVOF
 from .sweep import U, along, face_base, sweep_geometry
 
@@ -117,8 +117,7 @@ def fct_sweep(field, courant, dilatation, axis, lo, hi, count, ring, prm, work):
             fb = face_base(r, nx, last, roff, na)
             bottom = False if last else along(r, roff, na) == 0
             for k in range(count[4, r]):
-                s = lo[4, r, k]
-                e = hi[4, r, k]
+                s, e = run_bounds(lo, hi, 4, r, k)
                 if bottom or (last and s == 0):     # the grid's lower edge: nothing flows in, A = 0
                     for i in range(s, e if bottom else 1):
                         fl[sl + i] = min(a[fb + i], 0.0) * pure_value(c[r * nx + i])
@@ -143,8 +142,7 @@ def fct_sweep(field, courant, dilatation, axis, lo, hi, count, ring, prm, work):
             top = not last and m == na - 1
             out = 0.0
             for k in range(count[3, r]):
-                s = lo[3, r, k]
-                e = hi[3, r, k]
+                s, e = run_bounds(lo, hi, 3, r, k)
                 if top:                     # the grid's upper edge: FL[+] = a+ C, nothing beyond
                     for i in range(s, e):
                         fhi = max(a[U(fb + fup + i)], 0.0) * pure_value(c[U(cb + i)])
@@ -174,8 +172,7 @@ def fct_sweep(field, courant, dilatation, axis, lo, hi, count, ring, prm, work):
             anti_up = up if last or m < na - 1 else zero
             inner = last or 0 < m < na - 1  # both neighbours along the sweep inside the grid (but at x's ends)
             for k in range(count[2, r]):
-                s = lo[2, r, k]
-                e = hi[2, r, k]
+                s, e = run_bounds(lo, hi, 2, r, k)
                 if box:
                     for i in range(s, e):
                         hv, lv = _box_bounds(c, cl, r, i, nx, rows, sl, ((r - 1) % depth) * w + 1,
@@ -221,7 +218,8 @@ def fct_sweep(field, courant, dilatation, axis, lo, hi, count, ring, prm, work):
             up = sl + 1 if last else (((r + roff) % depth) * w + 1 if along(r, roff, na) < na - 1 else zero)
             cb = r * nx
             for k in range(count[1, r]):
-                for i in range(lo[1, r, k], hi[1, r, k]):
+                s, e = run_bounds(lo, hi, 1, r, k)
+                for i in range(s, e):
                     c[U(cb + i)] = cl[U(sl + i)] + kf[U(sl + i)] - kf[U(up + i)]
     return edge
 

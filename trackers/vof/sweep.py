@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .active import SNAP, mixed, pure_value
+from .active import SNAP, mixed, pure_value, run_bounds
 
 #: Array indices in the hot loops are cast to unsigned: numba then emits no negative-index
 #: wraparound test per access, and the loops vectorise (a sweep at 256^2: 0.62 against 0.075 ms).
@@ -90,15 +90,6 @@ def along(r, roff, na):
 
 
 @njit(cache=True, inline="always")
-def run_bounds(lo, hi, r, k):
-    """Cells ``[s, e)`` of run ``k`` of row ``r`` at level 1, as 64-bit integers. The active set stores
-    them as int32; a loop over an int32 index sign-extends it and recomputes an address every
-    iteration (the x sweep's update loop: 13 instructions per 4 cells, 11 with int64; the x and
-    y youngs sweeps at 200^2 about 5% faster)."""
-    return np.int64(lo[1, r, k]), np.int64(hi[1, r, k])
-
-
-@njit(cache=True, inline="always")
 def _upper_faces(c, a, flux, cb, fu, upper, cs, s, e):
     """Donor-cell fluxes of the upper faces of cells ``s..e-1`` of a row (``cb`` its first cell, ``fu``
     its first upper face) along a sweep whose upper neighbour is ``cs`` cells on; returns the number of
@@ -145,7 +136,7 @@ def face_flux_sweep(field, courant, dilatation, axis, lo, hi, count, ring, prm, 
             nmixed = 0
             if last:
                 for k in range(count[1, r]):
-                    s, e = run_bounds(lo, hi, r, k)
+                    s, e = run_bounds(lo, hi, 1, r, k)
                     for i in range(max(s, 1), min(e + 1, nx)):
                         f = a[U(fb + i)]
                         v = c[U(cb + i - 1)]
@@ -164,7 +155,7 @@ def face_flux_sweep(field, courant, dilatation, axis, lo, hi, count, ring, prm, 
                         nmixed += 1 if mixed(c[cb + nx - 1]) else 0
             else:
                 for k in range(count[1, r]):
-                    s, e = run_bounds(lo, hi, r, k)
+                    s, e = run_bounds(lo, hi, 1, r, k)
                     if m == 0:
                         for i in range(s, e):
                             flux[U(lower + i)] = min(a[U(fb + i)], 0.0) * pure_value(c[U(cb + i)])
@@ -181,7 +172,7 @@ def face_flux_sweep(field, courant, dilatation, axis, lo, hi, count, ring, prm, 
                     k1 = 0
                     n1 = count[1, r]
                     for k in range(count[1, r2]):
-                        i0, e = run_bounds(lo, hi, r2, k)
+                        i0, e = run_bounds(lo, hi, 1, r2, k)
                         while i0 < e:
                             while k1 < n1 and hi[1, r, k1] <= i0:
                                 k1 += 1
@@ -193,7 +184,7 @@ def face_flux_sweep(field, courant, dilatation, axis, lo, hi, count, ring, prm, 
                             i0 = i1
             # The mixed donors' own outflows (they lie in level 0).
             for k in range(count[1, r] if nmixed > 0 else 0):
-                s, e = run_bounds(lo, hi, r, k)
+                s, e = run_bounds(lo, hi, 1, r, k)
                 for i in range(s, e):
                     if mixed(c[U(cb + i)]):
                         alo = a[fb + i]
@@ -213,7 +204,7 @@ def face_flux_sweep(field, courant, dilatation, axis, lo, hi, count, ring, prm, 
             upper = lower + 1 if last else (((fb // nx) + roff) % depth) * w + 1
             out = 0.0
             for k in range(count[1, r]):
-                s, e = run_bounds(lo, hi, r, k)
+                s, e = run_bounds(lo, hi, 1, r, k)
                 for i in range(s, e):
                     c[U(cb + i)] += (flux[U(lower + i)] - flux[U(upper + i)]
                                      - cc[U(cb + i)] * (a[U(fb + i)] - a[U(fb + fup + i)]))
