@@ -31,9 +31,9 @@ append one entry to ``PRESETS``::
 """
 from __future__ import annotations
 
-import difflib
 import math
 
+from ..names import lookup
 from .case import Case
 from .shapes import Circle, SlottedDisk, Square
 from .velocity import ReversingShear, Rotation, SingleVortex, Translation
@@ -77,13 +77,3 @@ def case_names() -> list:
 def get_case(name: str) -> Case:
     """Look a preset up by name, with a "did you mean" hint."""
     return lookup(PRESETS, name, "case")
-
-
-def lookup(table: dict, name: str, what: str):
-    """``table[name]``, or a KeyError naming the ``what``, the closest names and every name in ``table``."""
-    try:
-        return table[name]
-    except KeyError:
-        close = difflib.get_close_matches(name, table, n=3)
-        hint = f"; did you mean {', '.join(close)}?" if close else ""
-        raise KeyError(f"unknown {what} {name!r}{hint} (known: {', '.join(sorted(table))})") from None

@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 
 from .case3d import Case3D
-from .presets import lookup
+from ..names import lookup
 from .shapes3d import SlottedSphere, Sphere
 from .velocity3d import LeVequeDeformation, ReversingTranslation3D, Rotation3D
 

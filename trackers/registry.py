@@ -12,10 +12,10 @@ notebook or a test adds a tracker without packaging it. Duplicates and broken pl
 """
 from __future__ import annotations
 
-import difflib
 import warnings
 from typing import Any
 
+from ..names import lookup
 from .base import Tracker
 
 ENTRY_POINT_GROUP = "trackbench.trackers"
@@ -168,10 +168,4 @@ def get_tracker(name: str) -> type[Tracker]:
         _load(_entry_points(name))
     if name in _REGISTRY:
         return _REGISTRY[name]
-    reg = available()
-    try:
-        return reg[name]
-    except KeyError:
-        close = difflib.get_close_matches(name, reg, n=3)
-        hint = f"; did you mean {', '.join(close)}?" if close else ""
-        raise KeyError(f"unknown tracker {name!r}{hint} (known: {', '.join(reg) or 'none'})") from None
+    return lookup(available(), name, "tracker")
