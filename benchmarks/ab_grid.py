@@ -5,6 +5,7 @@
     python -m benchmarks.ab_grid --base /work/wt/base --timing      # run times, interleaved, at larger n
     python -m benchmarks.ab_grid --base /work/wt/base --timing --rounds 21 --runs 3 --json T.json
     python -m benchmarks.ab_grid --base OTHER --time-step case      # each case's own stepping, both sides
+    python -m benchmarks.ab_grid --base /work/wt/base --instructions  # instructions a step executes (valgrind)
 
 Two worker processes run the configurations: one in the other checkout's venv (``BASE/.venv``,
 with its own numba cache folder, so that nothing is written into that checkout) and one in this
@@ -28,14 +29,26 @@ steps timed are the fixed schedule's on both sides (the same ``t`` and ``dt``), 
 run's step sizing is not in them. ``--runs N`` goes over the whole list N times and keeps each
 side's best over all of them.
 
+With ``--instructions`` the timing configurations are counted instead of timed, because run times
+here swing by 10-50% between processes (where each places its arrays, what the neighbours do to the
+caches), more than the differences between two revisions of a kernel. Each side runs them once
+natively (to fill its numba cache) and once under callgrind (``valgrind --tool=callgrind
+--cache-sim=no``, instrumentation off until the first counted step), which counts the instructions
+of ``--steps`` steps of each, after three that load its kernels, through callgrind's client requests
+(a three-function C helper built with the system's gcc against valgrind/callgrind.h). The counts are
+the same on any load. They are not run times: memory stalls, vector widths and placement are not in
+them, and the Python driver around the kernels is. A side takes 5-10 minutes.
+
 Only the public run API (``run_case``, ``flows``) is used, so any two revisions compare.
 """
 from __future__ import annotations
 
 import argparse
+import glob
 import json
 import math
 import os
+import re
 import statistics
 import subprocess
 import sys
@@ -308,17 +321,34 @@ def main(argv=None):
     ap.add_argument("--runs", type=int, default=1, help="--timing: passes over the configurations (best of all)")
     ap.add_argument("--time-step", choices=("fixed", "case"), default="fixed",
                     help="outputs: fixed steps on both sides (the default), or each case's own time_step")
+    ap.add_argument("--instructions", action="store_true",
+                    help="count the instructions of the timing configurations' steps (valgrind) instead")
+    ap.add_argument("--steps", type=int, default=20, help="--instructions: steps counted per configuration")
     ap.add_argument("--json", help="write the rows to this JSON file")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     argv = sys.argv[1:] if argv is None else argv
     if "--worker" in argv:
         return worker()
+    if "--instructions-worker" in argv:
+        wp = argparse.ArgumentParser()
+        for opt, kind in (("--instructions-worker", str), ("--helper", str), ("--steps", int)):
+            wp.add_argument(opt, type=kind)
+        w = wp.parse_args(argv)
+        return instructions_worker(w.instructions_worker, w.helper, w.steps)
     a = ap.parse_args(argv)
     base_python = os.path.join(a.base, ".venv", "bin", "python")
     if not os.path.exists(base_python):
         ap.error(f"no venv at {base_python}")
     trackers = a.trackers.split(",") if a.trackers else None
     cases = a.cases.split(",") if a.cases else None
+    if a.instructions:
+        rows = instructions(base_python, timing_configurations(trackers, cases), a.steps)
+        rows["command"] = "python -m benchmarks.ab_grid " + " ".join(argv)
+        if a.json:
+            from trackbench.io import write_json
+
+            write_json(rows, a.json)
+        return 0
     cache = os.path.join(tempfile.gettempdir(), "trackbench-ab-base-numba")
     base = Worker(base_python, "base", cache_dir=cache)
     new = Worker(sys.executable, "new")
@@ -404,6 +434,99 @@ def timing(base, new, jobs, rounds, runs=1, steps=40):
     print(f"geometric mean new/base {gmean:.3f}, largest {max(ratios):.2f}", flush=True)
     return {"rows": rows, "runs": runs, "rounds": rounds, "steps_per_burst": steps, "clock": "CPU time (process_time)",
             "geometric_mean": round(gmean, 4), "largest": max(ratios)}
+
+
+# ---------------------------------------------------------------------------------------------
+# Executed instructions (--instructions).
+
+_CALLGRIND_HELPER = r"""
+#include <valgrind/callgrind.h>
+void ab_start(void) { CALLGRIND_START_INSTRUMENTATION; CALLGRIND_ZERO_STATS; CALLGRIND_TOGGLE_COLLECT; }
+void ab_stop(const char *label) { CALLGRIND_TOGGLE_COLLECT; CALLGRIND_DUMP_STATS_AT(label); }
+"""
+
+
+def instructions_worker(jobs_file, helper, steps):
+    """Run each configuration of ``jobs_file`` (JSON lines) ``steps`` steps after three; with a
+    ``helper``, callgrind counts those steps (one dump per configuration, named by its label)."""
+    import ctypes
+
+    from trackbench.flows import get_case
+    from trackbench.trackers import get_tracker
+
+    users = _user_fields()
+    lib = ctypes.CDLL(helper) if helper else None
+    with open(jobs_file) as f:
+        jobs = [json.loads(line) for line in f if line.strip()]
+    for job in jobs:
+        case = users[job["case"]] if job["case"] in users else get_case(job["case"])
+        trk = get_tracker(job["tracker"])(case.grid(job["n"]), **job["params"])
+        trk.initialize(case.shape)
+        times = [(seg.t0 + k * seg.dt, seg.dt) for seg in case.schedule(job["n"]) for k in range(seg.steps)]
+        if len(times) < 3 + steps:
+            raise SystemExit(f"{job['label']}: only {len(times)} steps in its schedule")
+        for t, dt in times[:3]:
+            trk.advance(case.flow, t, dt)
+        if lib:
+            lib.ab_start()
+        for t, dt in times[3:3 + steps]:
+            trk.advance(case.flow, t, dt)
+        if lib:
+            lib.ab_stop(job["label"].encode())
+    return 0
+
+
+def _count_instructions(python, cache_dir, jobs_file, helper, steps, out_dir, side):
+    """``{label: instructions per step}`` of one side."""
+    env = dict(os.environ, NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1", MPLBACKEND="Agg")
+    if cache_dir:
+        env["NUMBA_CACHE_DIR"] = cache_dir
+    args = [os.path.abspath(__file__), "--instructions-worker", jobs_file, "--steps", str(steps)]
+    cwd = tempfile.gettempdir()           # a neutral folder: each interpreter imports its own checkout
+    print(f"{side}: filling the numba cache (native run)", flush=True)
+    subprocess.run([python, *args], env=env, cwd=cwd, check=True)
+    print(f"{side}: counting under callgrind", flush=True)
+    subprocess.run(["valgrind", "--tool=callgrind", "--instr-atstart=no", "--collect-atstart=no", "--cache-sim=no",
+                    f"--callgrind-out-file={out_dir}/{side}.%p", python, *args, "--helper", helper],
+                   env=env, cwd=cwd, check=True, stderr=subprocess.DEVNULL)
+    counts = {}
+    for path in glob.glob(os.path.join(out_dir, f"{side}.*.*")):
+        with open(path) as f:
+            text = f.read()
+        which = re.search(r"^desc: Trigger: Client Request: (.*)$", text, re.M)
+        total = re.search(r"^(?:summary|totals): (\d+)", text, re.M)
+        if which and total:
+            counts[which.group(1)] = int(total.group(1)) / steps
+    return counts
+
+
+def instructions(base_python, jobs, steps):
+    """Instructions per step of each configuration on both sides, and their ratio (new / base)."""
+    for tool in ("valgrind", "gcc"):
+        if subprocess.run(["which", tool], capture_output=True).returncode:
+            sys.exit(f"--instructions needs {tool}, which is not installed")
+    with tempfile.TemporaryDirectory(prefix="trackbench-abi-") as tmp:
+        src, helper = os.path.join(tmp, "helper.c"), os.path.join(tmp, "helper.so")
+        with open(src, "w") as f:
+            f.write(_CALLGRIND_HELPER)
+        built = subprocess.run(["gcc", "-O2", "-shared", "-fPIC", "-o", helper, src], capture_output=True, text=True)
+        if built.returncode:
+            sys.exit(f"could not build the callgrind helper (is valgrind's callgrind.h installed?):\n{built.stderr}")
+        jobs_file = os.path.join(tmp, "jobs.jsonl")
+        with open(jobs_file, "w") as f:
+            for job in jobs:
+                f.write(json.dumps({**job, "label": label(job)}) + "\n")
+        cache = os.path.join(tempfile.gettempdir(), "trackbench-ab-base-numba")
+        base = _count_instructions(base_python, cache, jobs_file, helper, steps, tmp, "base")
+        new = _count_instructions(sys.executable, None, jobs_file, helper, steps, tmp, "new")
+    rows = []
+    for job in jobs:
+        b, n = base.get(label(job)), new.get(label(job))
+        rows.append({**job, "base_instructions_per_step": b, "new_instructions_per_step": n,
+                     "ratio": round(n / b, 4) if b and n else None})
+        shown = f"new/base {rows[-1]['ratio']:5.3f}" if rows[-1]["ratio"] else "missing"
+        print(f"{label(job)}  base {b or 0:12.0f}  new {n or 0:12.0f} instructions/step  {shown}", flush=True)
+    return {"rows": rows, "steps": steps, "counter": "callgrind Ir, --cache-sim=no"}
 
 
 if __name__ == "__main__":
