@@ -35,7 +35,7 @@ caches), more than the differences between two revisions of a kernel. Each side 
 natively (to fill its numba cache) and once under callgrind (``valgrind --tool=callgrind
 --cache-sim=no``, instrumentation off until the first counted step), which counts the instructions
 of ``--steps`` steps of each, after three that load its kernels, through callgrind's client requests
-(a three-function C helper built with the system's gcc against valgrind/callgrind.h). The counts are
+(a two-function C library, ``counter.so``, built with the system's gcc against valgrind/callgrind.h). The counts are
 the same on any load. They are not run times: memory stalls, vector widths and placement are not in
 them, and the Python driver around the kernels is. A side takes 5-10 minutes.
 
@@ -331,10 +331,10 @@ def main(argv=None):
         return worker()
     if "--instructions-worker" in argv:
         wp = argparse.ArgumentParser()
-        for opt, kind in (("--instructions-worker", str), ("--helper", str), ("--steps", int)):
+        for opt, kind in (("--instructions-worker", str), ("--counter", str), ("--steps", int)):
             wp.add_argument(opt, type=kind)
         w = wp.parse_args(argv)
-        return instructions_worker(w.instructions_worker, w.helper, w.steps)
+        return instructions_worker(w.instructions_worker, w.counter, w.steps)
     a = ap.parse_args(argv)
     base_python = os.path.join(a.base, ".venv", "bin", "python")
     if not os.path.exists(base_python):
@@ -439,23 +439,23 @@ def timing(base, new, jobs, rounds, runs=1, steps=40):
 # ---------------------------------------------------------------------------------------------
 # Executed instructions (--instructions).
 
-_CALLGRIND_HELPER = r"""
+_COUNTER_SOURCE = r"""
 #include <valgrind/callgrind.h>
 void ab_start(void) { CALLGRIND_START_INSTRUMENTATION; CALLGRIND_ZERO_STATS; CALLGRIND_TOGGLE_COLLECT; }
 void ab_stop(const char *label) { CALLGRIND_TOGGLE_COLLECT; CALLGRIND_DUMP_STATS_AT(label); }
 """
 
 
-def instructions_worker(jobs_file, helper, steps):
+def instructions_worker(jobs_file, counter, steps):
     """Run each configuration of ``jobs_file`` (JSON lines) ``steps`` steps after three; with a
-    ``helper``, callgrind counts those steps (one dump per configuration, named by its label)."""
+    ``counter`` library, callgrind counts those steps (one dump per configuration, named by its label)."""
     import ctypes
 
     from trackbench.flows import get_case
     from trackbench.trackers import get_tracker
 
     users = _user_fields()
-    lib = ctypes.CDLL(helper) if helper else None
+    lib = ctypes.CDLL(counter) if counter else None
     with open(jobs_file) as f:
         jobs = [json.loads(line) for line in f if line.strip()]
     for job in jobs:
@@ -476,7 +476,7 @@ def instructions_worker(jobs_file, helper, steps):
     return 0
 
 
-def _count_instructions(python, cache_dir, jobs_file, helper, steps, out_dir, side):
+def _count_instructions(python, cache_dir, jobs_file, counter, steps, out_dir, side):
     """``{label: instructions per step}`` of one side."""
     env = dict(os.environ, NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1", MPLBACKEND="Agg")
     if cache_dir:
@@ -487,7 +487,7 @@ def _count_instructions(python, cache_dir, jobs_file, helper, steps, out_dir, si
     subprocess.run([python, *args], env=env, cwd=cwd, check=True)
     print(f"{side}: counting under callgrind", flush=True)
     subprocess.run(["valgrind", "--tool=callgrind", "--instr-atstart=no", "--collect-atstart=no", "--cache-sim=no",
-                    f"--callgrind-out-file={out_dir}/{side}.%p", python, *args, "--helper", helper],
+                    f"--callgrind-out-file={out_dir}/{side}.%p", python, *args, "--counter", counter],
                    env=env, cwd=cwd, check=True, stderr=subprocess.DEVNULL)
     counts = {}
     for path in glob.glob(os.path.join(out_dir, f"{side}.*.*")):
@@ -506,19 +506,19 @@ def instructions(base_python, jobs, steps):
         if subprocess.run(["which", tool], capture_output=True).returncode:
             sys.exit(f"--instructions needs {tool}, which is not installed")
     with tempfile.TemporaryDirectory(prefix="trackbench-abi-") as tmp:
-        src, helper = os.path.join(tmp, "helper.c"), os.path.join(tmp, "helper.so")
+        src, counter = os.path.join(tmp, "counter.c"), os.path.join(tmp, "counter.so")
         with open(src, "w") as f:
-            f.write(_CALLGRIND_HELPER)
-        built = subprocess.run(["gcc", "-O2", "-shared", "-fPIC", "-o", helper, src], capture_output=True, text=True)
+            f.write(_COUNTER_SOURCE)
+        built = subprocess.run(["gcc", "-O2", "-shared", "-fPIC", "-o", counter, src], capture_output=True, text=True)
         if built.returncode:
-            sys.exit(f"could not build the callgrind helper (is valgrind's callgrind.h installed?):\n{built.stderr}")
+            sys.exit(f"could not build counter.so (is valgrind's callgrind.h installed?):\n{built.stderr}")
         jobs_file = os.path.join(tmp, "jobs.jsonl")
         with open(jobs_file, "w") as f:
             for job in jobs:
                 f.write(json.dumps({**job, "label": label(job)}) + "\n")
         cache = os.path.join(tempfile.gettempdir(), "trackbench-ab-base-numba")
-        base = _count_instructions(base_python, cache, jobs_file, helper, steps, tmp, "base")
-        new = _count_instructions(sys.executable, None, jobs_file, helper, steps, tmp, "new")
+        base = _count_instructions(base_python, cache, jobs_file, counter, steps, tmp, "base")
+        new = _count_instructions(sys.executable, None, jobs_file, counter, steps, tmp, "new")
     rows = []
     for job in jobs:
         b, n = base.get(label(job)), new.get(label(job))
