@@ -431,7 +431,7 @@ FILES.update({
                     "python -m benchmarks.ab_sph --yardstick --json results/sph_ab.json"),
     "sph_ab_speed.json": ("data", "every SPH scene's run against the solver before its redesign, alternated: CPU "
                           "seconds of the same run in each",
-                          "python -m benchmarks.ab_sph --speed --rounds 3 --only droplet-paper droplet-water "
+                          "python -m benchmarks.ab_sph --speed --rounds 9 --only droplet-paper droplet-water "
                           "droplet-physical still-tank-whole dam-break laplace-drop-whole sessile-drop-whole disk "
                           "--json results/sph_ab_speed.json"),
     "grid_ab_speed.json": ("data", "every grid tracker's time step against the code before its sweeps and velocity "
