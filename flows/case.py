@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from .grid import Grid
-from .shapes import Shape, _length as _positive_finite
+from .shapes import Shape, positive_finite
 from .velocity import VelocityField
 
 #: Uniform times over a run at which a time-dependent flow is sampled for its peak speed.
@@ -65,15 +65,15 @@ class CaseRules:
             raise TypeError(f"{kind}.flow must be a {self._FLOW.__name__}")
         if not isinstance(self.shape, self._SHAPE):
             raise TypeError(f"{kind}.shape must be a {self._SHAPE.__name__}")
-        times = tuple(sorted(_positive_finite("output time", t) for t in self.times))
+        times = tuple(sorted(positive_finite("output time", t) for t in self.times))
         if not times:
             raise ValueError(f"a {kind} needs at least one output time")
         object.__setattr__(self, "times", times)
         object.__setattr__(self, "n", check_resolution(self.n))
         if getattr(self, "dt", None) is not None:     # a 3D case has no default dt: its steps come from cfl
-            object.__setattr__(self, "dt", _positive_finite("dt", self.dt))
+            object.__setattr__(self, "dt", positive_finite("dt", self.dt))
         if self.cfl is not None:
-            object.__setattr__(self, "cfl", _positive_finite("cfl", self.cfl))
+            object.__setattr__(self, "cfl", positive_finite("cfl", self.cfl))
 
     @property
     def t_end(self) -> float:
@@ -204,10 +204,10 @@ class CaseRules:
         if dt is not None and cfl is not None:
             raise ValueError("give dt or cfl, not both")
         if dt is not None:
-            return _positive_finite("dt", dt)
+            return positive_finite("dt", dt)
         if cfl is None and getattr(self, "dt", None) is not None:
             return self.dt * grid.dx / self.grid().dx
-        c = _positive_finite("cfl", cfl if cfl is not None else self.cfl)
+        c = positive_finite("cfl", cfl if cfl is not None else self.cfl)
         rate = self.peak_rates(grid.nx, samples)[0]
         if not rate > 0:
             raise ValueError(f"case {self.name!r} has no motion over [0, {self.t_end:g}]; give dt explicitly")

@@ -52,7 +52,7 @@ def _point(name, value) -> tuple:
     return x, y
 
 
-def _length(name, value) -> float:
+def positive_finite(name, value) -> float:
     """``value`` as a finite length > 0; a one-line ValueError naming ``name`` otherwise."""
     try:
         v = float(value)
@@ -152,7 +152,7 @@ class Square(Shape):
 
     def __init__(self, centre=(0.25, 0.75), side=0.2):
         self.centre = _point("square centre", centre)
-        self.side = _length("square side", side)
+        self.side = positive_finite("square side", side)
 
     @property
     def area(self):
@@ -197,7 +197,7 @@ class Circle(Shape):
 
     def __init__(self, centre=(0.5, 0.3), radius=0.2):
         self.centre = _point("circle centre", centre)
-        self.radius = _length("circle radius", radius)
+        self.radius = positive_finite("circle radius", radius)
 
     @property
     def area(self):
@@ -230,8 +230,8 @@ class SlottedDisk(Shape):
 
     def __init__(self, centre=(0.5, 0.5), radius=0.4, slot_width=0.15, slot_top=0.5):
         self.centre = _point("slotted disk centre", centre)
-        self.radius = _length("slotted disk radius", radius)
-        self.slot_width = _length("slot width", slot_width)
+        self.radius = positive_finite("slotted disk radius", radius)
+        self.slot_width = positive_finite("slot width", slot_width)
         self.slot_top = float(slot_top)
         if not math.isfinite(self.slot_top):
             raise ValueError(f"slot_top must be finite, got {slot_top!r}")

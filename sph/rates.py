@@ -480,14 +480,14 @@ def rates_np(S, nf, c, grx=None, gry=None):
 
 
 @njit(cache=True)
-def finish(A, S, nf, c, ax, ay, drho, rho_sum, gcx, gcy):
-    """The rate pass's sums as the fluid's rates: accelerations (without gravity), density rates
-    (continuity and delta-SPH), summation density sum_j m_j W_ij (self included) and colour
-    gradient."""
+def finish(A, S, nf, c, g, ax, ay, drho, rho_sum, gcx, gcy):
+    """The rate pass's sums as the fluid's rates: accelerations (gravity ``g`` along -y included),
+    density rates (continuity and delta-SPH), summation density sum_j m_j W_ij (self included) and
+    colour gradient."""
     w0 = cubic_spline(0.0, c.h)[0]
     for i in range(nf):
         ax[i] = A[i, AAX]
-        ay[i] = A[i, AAY]
+        ay[i] = A[i, AAY] - g
         drho[i] = A[i, ADR] + A[i, ADD]
         rho_sum[i] = A[i, ACS] + S[i, SM] * w0
         gcx[i] = A[i, AGX]

@@ -227,8 +227,7 @@ class Simulation:
         G = self.G
         rates.rate_pass(S, nf, ff, fb, self.rows, c, grx, gry, A, G, nl["dist"], self.rate_variant)
         ax, ay, dr = np.empty(nf), np.empty(nf), np.empty(nf)
-        rates.finish(A, S, nf, c, ax, ay, dr, self.rho_sum, self.gcx, self.gcy)
-        ay -= p.g
+        rates.finish(A, S, nf, c, p.g, ax, ay, dr, self.rho_sum, self.gcx, self.gcy)
         p_csf = 0.0
         if self.csf_on:
             fx, fy = self.csf

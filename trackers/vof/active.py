@@ -311,7 +311,6 @@ def _union3(slo, shi, scount, sl, ra, rb, rc, dlo, dhi, dcount, dl, rd, widen, n
     dcount[dl, rd] = k
 
 
-
 @njit(cache=True)
 def grow_3d(lo, hi, count, nz, ny, nx, tlo, thi, tcount):
     """Levels 1..L on a 3D field: each the 3x3x3 dilation of the one below, as the union of the rows
